@@ -1,0 +1,33 @@
+cmake_minimum_required(VERSION 3.25)
+project(persona VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+
+option(PERSONA_WERROR "Treat compiler warnings as errors" OFF)
+option(PERSONA_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(PERSONA_SANITIZE_ONLY "Configure only the libraries and the tests labelled 'sanitize'" OFF)
+option(PERSONA_BUILD_TESTS "Build the tests" ON)
+
+list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
+include(PersonaDefaults)
+include(PersonaDependencies)
+include(PersonaShaders)
+
+# Data flows one way: input -> tracker -> face state (core) -> retarget -> engine -> image.
+add_subdirectory(core)
+add_subdirectory(shaders)
+add_subdirectory(engine)
+add_subdirectory(tracker)
+add_subdirectory(assets)
+if(NOT PERSONA_SANITIZE_ONLY)
+  add_subdirectory(samples)
+  add_subdirectory(bench)
+endif()
+if(PERSONA_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

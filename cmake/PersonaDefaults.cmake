@@ -1,0 +1,17 @@
+# Compiler settings every persona target shares: warnings (errors in CI) and optional sanitizers.
+
+set(PERSONA_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor -Wold-style-cast
+    -Wcast-align -Woverloaded-virtual -Wnull-dereference -Wimplicit-fallthrough)
+if(PERSONA_WERROR)
+  list(APPEND PERSONA_WARNINGS -Werror)
+endif()
+
+if(PERSONA_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# persona_target_defaults(<target>): apply the project's warning flags to a target of ours.
+function(persona_target_defaults target)
+  target_compile_options(${target} PRIVATE $<$<COMPILE_LANGUAGE:CXX>:${PERSONA_WARNINGS}>)
+endfunction()

@@ -1,0 +1,10 @@
+# persona_core: the contract every module shares — the face state, the blendshape vocabularies
+# (46 FACS units, 52 ARKit names) and the one mapping between them, errors, and logging.
+add_library(persona_core
+  src/log.cpp
+  src/blendshapes.cpp
+  src/error.cpp)
+add_library(persona::core ALIAS persona_core)
+target_include_directories(persona_core PUBLIC include)
+target_link_libraries(persona_core PUBLIC spdlog::spdlog)
+persona_target_defaults(persona_core)

@@ -1,0 +1,50 @@
+# Tests mirror the source folders. Labels:
+#   cpu      pure CPU tests
+#   vulkan   need a Vulkan device (lavapipe); validation layers are on and any message fails
+#   sanitize also built and run under ASan + UBSan by scripts/test.sh
+#   shared   use ../shared/data beside the checkout and skip (GTEST_SKIP) when it is absent
+include(GoogleTest)
+
+set(PERSONA_TEST_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}")
+set(PERSONA_SHARED_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/data")
+set(PERSONA_LAVAPIPE_ICD "/usr/share/vulkan/icd.d/lvp_icd.x86_64.json")
+
+# persona_add_test(<name> SOURCES ... [LIBS ...] [LABELS ...] [SANITIZE])
+function(persona_add_test name)
+  cmake_parse_arguments(T "SANITIZE" "" "SOURCES;LIBS;LABELS" ${ARGN})
+  if(PERSONA_SANITIZE_ONLY AND NOT T_SANITIZE)
+    return()
+  endif()
+  add_executable(${name} ${T_SOURCES})
+  target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main)
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/tests)
+  target_compile_definitions(${name} PRIVATE
+    PERSONA_TEST_DATA_DIR="${PERSONA_TEST_DATA_DIR}"
+    PERSONA_SHARED_DATA_DIR="${PERSONA_SHARED_DATA_DIR}"
+    PERSONA_ASSIMP_MODELS_DIR="${PERSONA_ASSIMP_MODELS_DIR}"
+    PERSONA_ASSETS_DIR="${PROJECT_SOURCE_DIR}/assets"
+    PERSONA_ASSETS_BUILD_DIR="${PROJECT_BINARY_DIR}/assets"
+    PERSONA_POCKETSPHINX_MODEL_DIR="${PERSONA_POCKETSPHINX_MODEL_DIR}"
+    PERSONA_DLIB_LANDMARK_MODEL="${PERSONA_DLIB_LANDMARK_MODEL}")
+  persona_target_defaults(${name})
+  set(labels ${T_LABELS})
+  if(T_SANITIZE)
+    list(APPEND labels sanitize)
+  endif()
+  set(env "")
+  if("vulkan" IN_LIST labels)
+    # Always lavapipe, so images are comparable to the goldens on every machine.
+    list(APPEND env "VK_ICD_FILENAMES=${PERSONA_LAVAPIPE_ICD}" "PERSONA_VALIDATION=1")
+  endif()
+  gtest_discover_tests(${name}
+    DISCOVERY_TIMEOUT 60
+    PROPERTIES LABELS "${labels}" ENVIRONMENT "${env}")
+endfunction()
+
+# Add every tests/<module>/... folder that has a CMakeLists.txt (each is owned by its module).
+file(GLOB _test_dirs LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/*)
+foreach(dir IN LISTS _test_dirs)
+  if(IS_DIRECTORY ${dir} AND EXISTS ${dir}/CMakeLists.txt)
+    add_subdirectory(${dir})
+  endif()
+endforeach()

@@ -1,0 +1,9 @@
+# The tracker's stages, in pipeline order:
+# tracker/audio:     audio files in, 16 kHz mono out, split at pauses
+# tracker/speech:    words and timed phones (PocketSphinx recognition, known-script alignment)
+# tracker/animation: phones -> coarticulated phone vectors -> FACS unit coefficients (matrix M, solver)
+foreach(stage audio speech animation)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${stage}/CMakeLists.txt)
+    add_subdirectory(${stage})
+  endif()
+endforeach()

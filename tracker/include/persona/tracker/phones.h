@@ -1,0 +1,43 @@
+#pragma once
+// The 39 CMU phones (cmudict, stress removed) plus silence, and timed words and phones: what the
+// speech stage hands to the animation stage.
+#include <array>
+#include <cstddef>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace persona {
+
+inline constexpr std::size_t kNumPhones = 39;
+
+// In cmudict's order. Index kNumPhones is silence ("SIL").
+inline constexpr std::array<std::string_view, kNumPhones> kPhoneNames = {
+    "AA", "AE", "AH", "AO", "AW", "AY", "B",  "CH", "D",  "DH", "EH", "ER", "EY",
+    "F",  "G",  "HH", "IH", "IY", "JH", "K",  "L",  "M",  "N",  "NG", "OW", "OY",
+    "P",  "R",  "S",  "SH", "T",  "TH", "UH", "UW", "V",  "W",  "Y",  "Z",  "ZH"};
+inline constexpr std::size_t kSilence = kNumPhones;
+
+// Upper-case CMU phone (stress digits allowed and ignored) -> index; "SIL"/"sil" -> kSilence.
+std::optional<std::size_t> phone_index(std::string_view phone);
+
+struct TimedWord {
+  std::string word;
+  double start = 0.0;  // seconds, on the input's clock
+  double end = 0.0;
+  double confidence = 1.0;  // posterior in [0, 1]; 1 for a known transcript
+};
+
+struct TimedPhone {
+  std::string phone;   // CMU phone, upper case, no stress; "SIL" for silence
+  double start = 0.0;  // seconds
+  double end = 0.0;
+};
+
+struct Alignment {
+  std::vector<TimedWord> words;
+  std::vector<TimedPhone> phones;  // contiguous, covering the audio
+};
+
+}  // namespace persona
