@@ -31,14 +31,17 @@ function(persona_add_test name)
   if(T_SANITIZE)
     list(APPEND labels sanitize)
   endif()
-  set(env "")
+  # CMake 3.25's gtest_discover_tests splits list-valued PROPERTIES, so each test gets one label
+  # joined with '-' (ctest -L takes a regex: -L sanitize still selects "cpu-sanitize"), and each
+  # environment variable goes in its own single-valued property.
+  list(JOIN labels "-" label)
+  set(props LABELS "${label}")
   if("vulkan" IN_LIST labels)
-    # Always lavapipe, so images are comparable to the goldens on every machine.
-    list(APPEND env "VK_ICD_FILENAMES=${PERSONA_LAVAPIPE_ICD}" "PERSONA_VALIDATION=1")
+    # Always lavapipe, so images are comparable to the goldens on every machine; validation on.
+    set(props ${props} ENVIRONMENT "VK_ICD_FILENAMES=${PERSONA_LAVAPIPE_ICD}"
+              ENVIRONMENT_MODIFICATION "PERSONA_VALIDATION=set:1")
   endif()
-  gtest_discover_tests(${name}
-    DISCOVERY_TIMEOUT 60
-    PROPERTIES LABELS "${labels}" ENVIRONMENT "${env}")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ${props})
 endfunction()
 
 # Add every tests/<module>/... folder that has a CMakeLists.txt (each is owned by its module).
