@@ -44,10 +44,12 @@ function(persona_add_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ${props})
 endfunction()
 
-# Add every tests/<module>/... folder that has a CMakeLists.txt (each is owned by its module).
+# support/ (test meshes shared by many tests) first, then every tests/<module>/... folder that has a
+# CMakeLists.txt (each is owned by its module).
+add_subdirectory(support)
 file(GLOB _test_dirs LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/*)
 foreach(dir IN LISTS _test_dirs)
-  if(IS_DIRECTORY ${dir} AND EXISTS ${dir}/CMakeLists.txt)
+  if(IS_DIRECTORY ${dir} AND EXISTS ${dir}/CMakeLists.txt AND NOT dir STREQUAL "${CMAKE_CURRENT_SOURCE_DIR}/support")
     add_subdirectory(${dir})
   endif()
 endforeach()

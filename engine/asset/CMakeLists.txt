@@ -1,1 +1,11 @@
-# (filled in by the engine/asset work)
+# persona_asset: the avatar on the CPU — glTF loading and validation, the CPU reference morph + skin
+# deformation, animation sampling and ARKit target-name binding. No Vulkan.
+add_library(persona_asset STATIC
+  avatar_asset.cpp
+  mesh_normals.cpp
+  gltf_validate.cpp
+  deform_cpu.cpp)
+add_library(persona::asset ALIAS persona_asset)
+target_include_directories(persona_asset PUBLIC ${PROJECT_SOURCE_DIR}/engine/include)
+target_link_libraries(persona_asset PUBLIC persona::core glm::glm PRIVATE TinyGLTF::TinyGLTF PkgConfig::STB)
+persona_target_defaults(persona_asset)

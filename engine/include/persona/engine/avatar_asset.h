@@ -1,7 +1,7 @@
 #pragma once
 // AvatarAsset: an avatar as the CPU holds it after loading, independent of Vulkan. The glTF loader
-// fills it (engine/src/gltf), the CPU reference deformer reads it (engine/src/deform), and the GPU
-// uploads it (engine/src/render). Everything is validated at load time: indices are in range, every
+// fills it (engine/asset), the CPU reference deformer reads it (engine/asset), and the GPU
+// uploads it (engine/gpu). Everything is validated at load time: indices are in range, every
 // attribute array of a primitive has the primitive's vertex count, every number is finite.
 #include <cstdint>
 #include <optional>
@@ -95,6 +95,31 @@ struct Image {
   std::vector<std::uint8_t> rgba8;  // width * height * 4, decoded from PNG/JPEG
 };
 
+// A glTF animation (keyframes validated at load: times finite and non-decreasing, outputs sized
+// to match). Sampled by sample_animation() in gltf_loader.h.
+enum class AnimationPath { translation, rotation, scale, weights };
+enum class Interpolation { linear, step, cubic_spline };
+
+struct AnimationSampler {
+  std::vector<float> input;   // key times, seconds
+  std::vector<float> output;  // flat: keys * (3 for cubic_spline, else 1) * components
+  Interpolation interpolation = Interpolation::linear;
+  int components = 0;         // 3 (T, S), 4 (R: x, y, z, w as in glTF), or the mesh's target count (W)
+};
+
+struct AnimationChannel {
+  int sampler = -1;
+  int node = -1;
+  AnimationPath path = AnimationPath::translation;
+};
+
+struct Animation {
+  std::string name;
+  std::vector<AnimationSampler> samplers;
+  std::vector<AnimationChannel> channels;
+  float duration = 0.0f;  // the last key time over all samplers
+};
+
 struct AvatarAsset {
   std::string source;               // the file it came from (for messages)
   std::vector<Node> nodes;
@@ -103,6 +128,7 @@ struct AvatarAsset {
   std::vector<Skin> skins;
   std::vector<Material> materials;
   std::vector<Image> images;
+  std::vector<Animation> animations;
   std::vector<std::string> warnings;  // non-fatal problems found while loading (also logged)
 
   std::size_t vertex_count() const;   // over all primitives of all meshes
