@@ -1,0 +1,99 @@
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <unistd.h>
+
+#include <nlohmann/json.hpp>
+
+#include "persona/tracker/animation.h"
+#include "persona/tracker/animation_io.h"
+
+using namespace persona;
+using namespace persona::animation;
+
+namespace {
+
+std::vector<FaceState> sample_frames() {
+  Alignment a;
+  a.phones = {{"SIL", 0, 0.2}, {"TH", 0.2, 0.3}, {"IY", 0.3, 0.5}, {"SIL", 0.5, 0.8}};
+  auto map = load_phoneme_map(std::string(PERSONA_ASSETS_DIR) + "/phoneme_map/phone_to_units.json").value();
+  return animate(a, map).value();
+}
+
+void expect_same(const std::vector<FaceState>& a, const std::vector<FaceState>& b) {
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t k = 0; k < a.size(); ++k) {
+    EXPECT_EQ(a[k].frame, b[k].frame);
+    EXPECT_DOUBLE_EQ(a[k].time_s, b[k].time_s);
+    EXPECT_EQ(a[k].units, b[k].units);  // exact: shortest round-trip formatting
+    EXPECT_EQ(a[k].tongue_out, b[k].tongue_out);
+  }
+}
+
+std::string read(const std::string& p) {
+  std::ifstream in(p);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+}  // namespace
+
+TEST(AnimationIo, JsonRoundTripsExactlyAndCarriesArkit) {
+  const auto frames = sample_frames();
+  ASSERT_GT(frames.size(), 10u);
+  const std::string json = frames_to_json(frames, 30);
+  expect_same(frames, parse_frames_json(json).value());
+  auto doc = nlohmann::json::parse(json);
+  EXPECT_EQ(doc["unit_names"].size(), kNumUnits);
+  EXPECT_EQ(doc["arkit_names"].size(), kNumArkit);
+  EXPECT_EQ(doc["arkit_names"][51], "tongueOut");
+  const auto& f = doc["frames"][9];
+  EXPECT_FLOAT_EQ(f["arkit"][51].get<float>(), frames[9].tongue_out);
+  EXPECT_FLOAT_EQ(f["arkit"][static_cast<std::size_t>(Arkit::jawOpen)].get<float>(), frames[9].unit(Unit::jawOpen));
+}
+
+TEST(AnimationIo, CsvRoundTripsExactly) {
+  const auto frames = sample_frames();
+  const std::string csv = frames_to_csv(frames);
+  EXPECT_EQ(csv.substr(0, 20), "frame,time,eyeBlink_");
+  expect_same(frames, parse_frames_csv(csv).value());
+  EXPECT_FALSE(parse_frames_csv("frame,time\n1,2\n").ok());
+  EXPECT_FALSE(parse_frames_csv("").ok());
+}
+
+TEST(AnimationIo, WriteFramesPicksTheFormatByExtension) {
+  const auto frames = sample_frames();
+  const auto dir = std::filesystem::temp_directory_path() / ("persona_anim_io_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  const std::string j = (dir / "out.json").string(), c = (dir / "out.CSV").string();
+  ASSERT_TRUE(write_frames(j, frames, 30).ok());
+  ASSERT_TRUE(write_frames(c, frames, 30).ok());
+  expect_same(frames, parse_frames_json(read(j)).value());
+  expect_same(frames, parse_frames_csv(read(c)).value());
+  EXPECT_FALSE(write_frames((dir / "out.txt").string(), frames, 30).ok());
+  EXPECT_FALSE(write_frames((dir / "no" / "such" / "dir.json").string(), frames, 30).ok());
+  std::filesystem::remove_all(dir);
+}
+
+TEST(AnimationIo, ReadsTheAlignmentJsonOfPersonaAlign) {
+  const std::string text = R"({"words": [{"word": "hi", "start": 0.1, "end": 0.4}],
+    "phones": [{"phone": "SIL", "start": 0, "end": 0.1}, {"phone": "HH", "start": 0.1, "end": 0.2},
+               {"phone": "AY", "start": 0.2, "end": 0.4}]})";
+  auto a = parse_alignment_json(text);
+  ASSERT_TRUE(a.ok()) << a.error().describe();
+  ASSERT_EQ(a->phones.size(), 3u);
+  EXPECT_EQ(a->phones[2].phone, "AY");
+  EXPECT_DOUBLE_EQ(a->phones[2].end, 0.4);
+  ASSERT_EQ(a->words.size(), 1u);
+  EXPECT_EQ(a->words[0].word, "hi");
+  EXPECT_FALSE(parse_alignment_json(R"({"words": []})").ok());
+  EXPECT_FALSE(parse_alignment_json(R"({"phones": [{"phone": "AA", "start": 0.5, "end": 0.1}]})").ok());
+  EXPECT_FALSE(parse_alignment_json(R"({"phones": [{"phone": "AA", "start": "x", "end": 0.1}]})").ok());
+  EXPECT_FALSE(parse_alignment_json("[").ok());
+  EXPECT_EQ(read_alignment_json("/nonexistent.json").error().code, ErrorCode::not_found);
+}

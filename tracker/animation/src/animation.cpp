@@ -1,0 +1,239 @@
+#include "persona/tracker/animation.h"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+#include "persona/core/log.h"
+#include "persona/tracker/box_solver.h"
+
+namespace persona::animation {
+namespace {
+
+enum class PhoneClass { normal, closure, protrusion, tongue_only, glottal, silence };
+
+PhoneClass classify(std::size_t phone) {
+  if (phone == kSilence) return PhoneClass::silence;
+  const std::string_view p = kPhoneNames[phone];
+  for (auto q : {"P", "B", "M", "F", "V"})
+    if (p == q) return PhoneClass::closure;
+  for (auto q : {"UW", "OW", "OY", "W", "SH", "ZH", "JH", "CH"})
+    if (p == q) return PhoneClass::protrusion;
+  for (auto q : {"L", "N", "T", "D", "G", "K", "NG"})
+    if (p == q) return PhoneClass::tongue_only;
+  if (p == "HH") return PhoneClass::glottal;
+  return PhoneClass::normal;
+}
+
+double smoothstep(double a, double b, double t) {
+  if (b <= a) return t >= b ? 1.0 : 0.0;
+  const double x = std::clamp((t - a) / (b - a), 0.0, 1.0);
+  return x * x * (3.0 - 2.0 * x);
+}
+
+}  // namespace
+
+Articulator articulator_of(std::size_t channel) {
+  if (channel == kTongueChannel) return Articulator::tongue;
+  switch (static_cast<Unit>(channel)) {
+    case Unit::jawForward:
+    case Unit::jawLeft:
+    case Unit::jawOpen:
+    case Unit::jawRight:
+      return Articulator::jaw;
+    default:
+      return Articulator::lips;
+  }
+}
+
+Result<Coarticulator> Coarticulator::create(const Alignment& alignment, const CoarticulationConfig& config) {
+  struct Raw {
+    std::size_t phone;
+    double start, end;
+  };
+  std::vector<Raw> raw;
+  raw.reserve(alignment.phones.size());
+  for (std::size_t i = 0; i < alignment.phones.size(); ++i) {
+    const auto& p = alignment.phones[i];
+    const std::string where = "phone " + std::to_string(i) + " ('" + p.phone + "')";
+    auto col = phone_column(p.phone);
+    if (!col) return Error{ErrorCode::invalid_data, "unknown phone (expected a CMU phone or SIL)", where};
+    if (!std::isfinite(p.start) || !std::isfinite(p.end) || p.end < p.start)
+      return Error{ErrorCode::invalid_data, "phone times are not finite or end before they start", where};
+    if (p.end > p.start) raw.push_back({*col, p.start, p.end});
+  }
+  std::stable_sort(raw.begin(), raw.end(), [](const Raw& a, const Raw& b) { return a.start < b.start; });
+  // Gaps between phones are silence; overlaps are cut at the later start.
+  std::vector<Raw> segs;
+  double cursor = 0.0;
+  for (const Raw& r : raw) {
+    Raw cur = r;
+    if (cur.start > cursor + 1e-6) segs.push_back({kSilence, cursor, cur.start});
+    cur.start = std::max(cur.start, cursor);
+    if (cur.end <= cur.start) continue;
+    if (!segs.empty() && segs.back().phone == kSilence && cur.phone == kSilence) {
+      segs.back().end = cur.end;
+    } else {
+      segs.push_back(cur);
+    }
+    cursor = cur.end;
+  }
+
+  Coarticulator c;
+  c.config_ = config;
+  const std::size_t n = segs.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    const Raw& r = segs[i];
+    Segment s;
+    s.phone = r.phone;
+    s.start = r.start;
+    s.end = r.end;
+    const double d = r.end - r.start;
+    const PhoneClass cls = classify(r.phone);
+    if (cls == PhoneClass::silence) {
+      if (i > 0 && i + 1 < n && d < config.hold_s) {
+        s.dominance = {0, 0, 0};  // a hold: the previous phone stays (below)
+      } else if (i > 0 && i + 1 < n && d < config.relax_s) {
+        s.dominance.fill(config.relax_dominance);
+      }
+      const double rise = (i == 0) ? 0.0 : std::min(config.decay_s, d / 2);
+      const double fall = (i + 1 == n) ? 0.0 : std::min(config.onset_s, d / 2);
+      s.rise_start = r.start;
+      s.full_start = r.start + rise;
+      s.full_end = r.end - fall;
+      s.fall_end = r.end;
+      if (i == 0) s.rise_start = s.full_start = -1e30;  // rest from the very beginning
+      if (i + 1 == n) s.full_end = s.fall_end = 1e30;   // ... and to the very end
+    } else {
+      const bool lip_heavy = cls == PhoneClass::protrusion;
+      const double onset = lip_heavy ? config.onset_protrusion_s : config.onset_s;
+      const double decay = lip_heavy ? config.decay_protrusion_s : config.decay_s;
+      s.rise_start = r.start - onset;
+      s.full_start = r.start;
+      s.full_end = r.start + config.sustain_fraction * d;
+      s.fall_end = s.full_end + decay;
+      if (cls == PhoneClass::tongue_only) {
+        s.dominance = {config.tongue_only_lip_dominance, config.tongue_only_jaw_dominance, 1.0};
+      } else if (cls == PhoneClass::glottal) {
+        s.dominance = {config.glottal_lip_dominance, config.glottal_jaw_dominance, 1.0};
+      }
+      s.closure = cls == PhoneClass::closure;
+      // What follows a phone shapes its tail: a short pause holds it, a medium one relaxes it slowly.
+      if (i + 1 < n && segs[i + 1].phone == kSilence && i + 2 < n) {
+        const double pause = segs[i + 1].end - segs[i + 1].start;
+        if (pause < config.hold_s) {
+          s.full_end = std::max(s.full_end, segs[i + 1].end);
+          s.fall_end = s.full_end + decay;
+        } else if (pause < config.relax_s) {
+          s.fall_end = std::max(s.fall_end, segs[i + 1].end);
+        }
+      }
+    }
+    c.segments_.push_back(s);
+  }
+  return c;
+}
+
+PhoneWeights Coarticulator::weights(double t) const {
+  PhoneWeights p;
+  for (auto& row : p.w) row.fill(0.0);
+  // Envelopes extend at most max(onset, decay) beyond a segment, so a window of segments suffices.
+  const double reach = std::max({config_.onset_s, config_.onset_protrusion_s, config_.decay_s,
+                                 config_.decay_protrusion_s, config_.relax_s}) + 1e-9;
+  auto first = std::lower_bound(segments_.begin(), segments_.end(), t - reach,
+                                [](const Segment& s, double v) { return s.end < v; });
+  for (auto it = first; it != segments_.end() && it->start <= t + reach; ++it) {
+    const Segment& s = *it;
+    double env = 0.0;
+    if (t < s.rise_start || t > s.fall_end) continue;
+    if (t < s.full_start) {
+      env = smoothstep(s.rise_start, s.full_start, t);
+    } else if (t <= s.full_end) {
+      env = 1.0;
+    } else {
+      env = 1.0 - smoothstep(s.full_end, s.fall_end, t);
+    }
+    for (std::size_t a = 0; a < kNumArticulators; ++a) p.w[a][s.phone] += env * s.dominance[a];
+  }
+  for (auto& row : p.w) {
+    double sum = 0.0;
+    for (double v : row) sum += v;
+    if (sum < 1e-9) {
+      row.fill(0.0);
+      row[kSilence] = 1.0;
+    } else {
+      for (double& v : row) v /= sum;
+    }
+  }
+  // Closure phones win their interval outright on lips and jaw.
+  auto inside = std::upper_bound(segments_.begin(), segments_.end(), t,
+                                 [](double v, const Segment& s) { return v < s.start; });
+  if (inside != segments_.begin()) {
+    const Segment& s = *std::prev(inside);
+    if (s.closure && t >= s.start && t <= s.end) {
+      const double ramp = std::min(config_.closure_ramp_s, (s.end - s.start) / 4);
+      const double c = ramp > 0 ? std::min({(t - s.start) / ramp, (s.end - t) / ramp, 1.0}) : 1.0;
+      for (Articulator a : {Articulator::lips, Articulator::jaw}) {
+        auto& row = p.w[static_cast<std::size_t>(a)];
+        for (double& v : row) v *= (1.0 - c);
+        row[s.phone] += c;
+      }
+    }
+  }
+  return p;
+}
+
+ChannelVector phoneme_target(const PhonemeMap& map, const PhoneWeights& p) {
+  ChannelVector out = ChannelVector::Zero();
+  for (std::size_t c = 0; c < kNumChannels; ++c) {
+    const auto& w = p[articulator_of(c)];
+    double v = 0.0;
+    for (std::size_t j = 0; j < kNumPhoneColumns; ++j) v += map.M(static_cast<Eigen::Index>(c), static_cast<Eigen::Index>(j)) * w[j];
+    out[static_cast<Eigen::Index>(c)] = v;
+  }
+  return out;
+}
+
+Result<std::vector<FaceState>> animate(const Alignment& alignment, const PhonemeMap& map,
+                                       const AnimationConfig& config, double duration_s) {
+  if (!(config.fps > 0.0 && config.fps <= 1000.0))
+    return Error{ErrorCode::invalid_argument, "fps must be in (0, 1000]", "animation"};
+  if (!(config.w_phoneme >= 0.0 && config.w_smooth >= 0.0 && config.w_phoneme + config.w_smooth > 0.0))
+    return Error{ErrorCode::invalid_argument, "energy weights must be non-negative and not both 0", "animation"};
+  auto co = Coarticulator::create(alignment, config.coarticulation);
+  if (!co) return co.error();
+  if (!(duration_s >= 0.0)) {
+    duration_s = 0.0;
+    for (const auto& p : alignment.phones) duration_s = std::max(duration_s, p.end);
+  }
+  if (!std::isfinite(duration_s) || duration_s > 24 * 3600.0)
+    return Error{ErrorCode::invalid_argument, "duration is not finite or longer than a day", "animation"};
+  const auto frames = std::max<std::size_t>(1, static_cast<std::size_t>(std::ceil(duration_s * config.fps - 1e-9)));
+
+  const auto n = static_cast<Eigen::Index>(kNumChannels);
+  // The energy's Hessian is (w_p + w_s) I: diagonal here, non-diagonal once the landmark term joins.
+  const Eigen::MatrixXd H = Eigen::MatrixXd::Identity(n, n) * (config.w_phoneme + config.w_smooth);
+  const Eigen::VectorXd lo = Eigen::VectorXd::Zero(n), hi = Eigen::VectorXd::Ones(n);
+  Eigen::VectorXd prev = Eigen::VectorXd::Zero(n);  // the face starts at rest
+  std::vector<FaceState> out;
+  out.reserve(frames);
+  for (std::size_t k = 0; k < frames; ++k) {
+    const double t = static_cast<double>(k) / config.fps;
+    const ChannelVector target = phoneme_target(map, co->weights(t));
+    const Eigen::VectorXd g = config.w_phoneme * Eigen::VectorXd(target) + config.w_smooth * prev;
+    Eigen::VectorXd b = prev;
+    auto r = solve_box_qp(H, g, b, lo, hi);
+    if (!r) return r.error();
+    FaceState s;
+    s.time_s = t;
+    s.frame = k;
+    for (std::size_t u = 0; u < kNumUnits; ++u) s.units[u] = static_cast<float>(b[static_cast<Eigen::Index>(u)]);
+    s.tongue_out = static_cast<float>(b[static_cast<Eigen::Index>(kTongueChannel)]);
+    out.push_back(s);
+    prev = b;
+  }
+  log::debug("animation: {} frames at {} fps from {} phones", frames, config.fps, alignment.phones.size());
+  return out;
+}
+
+}  // namespace persona::animation

@@ -1,0 +1,209 @@
+#include "persona/tracker/animation_io.h"
+
+#include <algorithm>
+#include <cctype>
+#include <charconv>
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+namespace persona::animation {
+namespace {
+
+Error bad(std::string msg, std::string_view where) { return Error{ErrorCode::invalid_data, std::move(msg), std::string(where)}; }
+
+Result<std::string> slurp(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return Error{ErrorCode::not_found, "cannot open the file", path};
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+bool number(const nlohmann::json& o, const char* key, double& out) {
+  if (!o.contains(key) || !o[key].is_number()) return false;
+  out = o[key].get<double>();
+  return std::isfinite(out);
+}
+
+// Shortest text that reads back to the same float.
+std::string fmt(float v) {
+  char buf[32];
+  auto r = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, r.ptr);
+}
+std::string fmt(double v) {
+  char buf[32];
+  auto r = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, r.ptr);
+}
+
+}  // namespace
+
+Result<Alignment> parse_alignment_json(std::string_view text, std::string_view source) {
+  nlohmann::json doc = nlohmann::json::parse(text, nullptr, false);
+  if (doc.is_discarded()) return bad("not valid JSON", source);
+  if (!doc.is_object() || !doc.contains("phones") || !doc["phones"].is_array())
+    return bad("expected an object with a \"phones\" array", source);
+  Alignment a;
+  if (doc.contains("words")) {
+    if (!doc["words"].is_array()) return bad("\"words\" must be an array", source);
+    for (const auto& w : doc["words"]) {
+      TimedWord tw;
+      if (!w.is_object() || !w.contains("word") || !w["word"].is_string() || !number(w, "start", tw.start) ||
+          !number(w, "end", tw.end))
+        return bad("every word needs \"word\", \"start\" and \"end\"", source);
+      tw.word = w["word"].get<std::string>();
+      if (w.contains("confidence") && w["confidence"].is_number()) tw.confidence = w["confidence"].get<double>();
+      a.words.push_back(std::move(tw));
+    }
+  }
+  for (const auto& p : doc["phones"]) {
+    TimedPhone tp;
+    if (!p.is_object() || !p.contains("phone") || !p["phone"].is_string() || !number(p, "start", tp.start) ||
+        !number(p, "end", tp.end))
+      return bad("every phone needs \"phone\", \"start\" and \"end\"", source);
+    if (tp.end < tp.start) return bad("a phone ends before it starts", source);
+    tp.phone = p["phone"].get<std::string>();
+    a.phones.push_back(std::move(tp));
+  }
+  return a;
+}
+
+Result<Alignment> read_alignment_json(const std::string& path) {
+  auto text = slurp(path);
+  if (!text) return text.error();
+  return parse_alignment_json(text.value(), path);
+}
+
+std::string frames_to_json(const std::vector<FaceState>& frames, double fps) {
+  std::string s = "{\n  \"fps\": " + fmt(fps) + ",\n  \"unit_names\": [";
+  for (std::size_t i = 0; i < kNumUnits; ++i) s += (i ? ", \"" : "\"") + std::string(unit_names()[i]) + "\"";
+  s += "],\n  \"arkit_names\": [";
+  for (std::size_t i = 0; i < kNumArkit; ++i) s += (i ? ", \"" : "\"") + std::string(arkit_names()[i]) + "\"";
+  s += "],\n  \"frames\": [";
+  for (std::size_t f = 0; f < frames.size(); ++f) {
+    const FaceState& st = frames[f];
+    s += (f ? ",\n    " : "\n    ");
+    s += "{\"frame\": " + std::to_string(st.frame) + ", \"time\": " + fmt(st.time_s) + ", \"units\": [";
+    for (std::size_t i = 0; i < kNumUnits; ++i) s += (i ? ", " : "") + fmt(st.units[i]);
+    s += "], \"tongue_out\": " + fmt(st.tongue_out) + ", \"arkit\": [";
+    const auto ak = st.arkit();
+    for (std::size_t i = 0; i < kNumArkit; ++i) s += (i ? ", " : "") + fmt(ak[i]);
+    s += "]}";
+  }
+  s += "\n  ]\n}\n";
+  return s;
+}
+
+std::string frames_to_csv(const std::vector<FaceState>& frames) {
+  std::string s = "frame,time";
+  for (auto n : unit_names()) s += "," + std::string(n);
+  s += ",tongue_out";
+  for (auto n : arkit_names()) s += "," + std::string(n);
+  s += "\n";
+  for (const FaceState& st : frames) {
+    s += std::to_string(st.frame) + "," + fmt(st.time_s);
+    for (float v : st.units) s += "," + fmt(v);
+    s += "," + fmt(st.tongue_out);
+    for (float v : st.arkit()) s += "," + fmt(v);
+    s += "\n";
+  }
+  return s;
+}
+
+Result<std::vector<FaceState>> parse_frames_json(std::string_view text, std::string_view source) {
+  nlohmann::json doc = nlohmann::json::parse(text, nullptr, false);
+  if (doc.is_discarded()) return bad("not valid JSON", source);
+  if (!doc.is_object() || !doc.contains("frames") || !doc["frames"].is_array())
+    return bad("expected an object with a \"frames\" array", source);
+  std::vector<FaceState> out;
+  for (const auto& f : doc["frames"]) {
+    FaceState st;
+    double frame = 0, tongue = 0;
+    if (!f.is_object() || !number(f, "frame", frame) || !number(f, "time", st.time_s) || !f.contains("units") ||
+        !f["units"].is_array() || f["units"].size() != kNumUnits)
+      return bad("every frame needs \"frame\", \"time\" and 46 \"units\"", source);
+    st.frame = static_cast<std::uint64_t>(frame);
+    for (std::size_t i = 0; i < kNumUnits; ++i) {
+      if (!f["units"][i].is_number()) return bad("a unit value is not a number", source);
+      st.units[i] = f["units"][i].get<float>();
+    }
+    if (number(f, "tongue_out", tongue)) st.tongue_out = static_cast<float>(tongue);
+    out.push_back(st);
+  }
+  return out;
+}
+
+Result<std::vector<FaceState>> parse_frames_csv(std::string_view text, std::string_view source) {
+  std::vector<FaceState> out;
+  std::size_t pos = 0;
+  bool header = true;
+  std::size_t line_no = 0;
+  while (pos < text.size()) {
+    std::size_t eol = text.find('\n', pos);
+    if (eol == std::string_view::npos) eol = text.size();
+    std::string_view line = text.substr(pos, eol - pos);
+    pos = eol + 1;
+    ++line_no;
+    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+    if (line.empty()) continue;
+    std::vector<std::string_view> cells;
+    std::size_t c = 0;
+    while (true) {
+      std::size_t comma = line.find(',', c);
+      cells.push_back(line.substr(c, comma == std::string_view::npos ? std::string_view::npos : comma - c));
+      if (comma == std::string_view::npos) break;
+      c = comma + 1;
+    }
+    const std::size_t expected = 2 + kNumUnits + 1 + kNumArkit;
+    const std::string where = std::string(source) + ":" + std::to_string(line_no);
+    if (header) {
+      if (cells.size() < 3 + kNumUnits || cells[0] != "frame" || cells[1] != "time")
+        return bad("expected the header frame,time,<units>,tongue_out,...", where);
+      header = false;
+      continue;
+    }
+    if (cells.size() != expected) return bad("expected " + std::to_string(expected) + " columns", where);
+    std::vector<double> v(3 + kNumUnits);
+    for (std::size_t i = 0; i < v.size(); ++i) {
+      std::string cell(cells[i]);
+      char* end = nullptr;
+      v[i] = std::strtod(cell.c_str(), &end);
+      if (cell.empty() || end != cell.c_str() + cell.size() || !std::isfinite(v[i]))
+        return bad("column " + std::to_string(i + 1) + " is not a number", where);
+    }
+    FaceState st;
+    st.frame = static_cast<std::uint64_t>(v[0]);
+    st.time_s = v[1];
+    for (std::size_t i = 0; i < kNumUnits; ++i) st.units[i] = static_cast<float>(v[2 + i]);
+    st.tongue_out = static_cast<float>(v[2 + kNumUnits]);
+    out.push_back(st);
+  }
+  if (header) return bad("no header line", source);
+  return out;
+}
+
+Result<void> write_frames(const std::string& path, const std::vector<FaceState>& frames, double fps) {
+  std::string ext;
+  if (auto dot = path.rfind('.'); dot != std::string::npos) ext = path.substr(dot + 1);
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char ch) { return static_cast<char>(std::tolower(ch)); });
+  std::string body;
+  if (ext == "json") {
+    body = frames_to_json(frames, fps);
+  } else if (ext == "csv") {
+    body = frames_to_csv(frames);
+  } else {
+    return Error{ErrorCode::invalid_argument, "the output must end in .json or .csv", path};
+  }
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  if (!out) return Error{ErrorCode::io, "cannot open the output for writing", path};
+  out << body;
+  out.flush();
+  if (!out) return Error{ErrorCode::io, "cannot write the output", path};
+  return {};
+}
+
+}  // namespace persona::animation

@@ -1,0 +1,89 @@
+#pragma once
+// The audio path's last stage: timed phones -> coarticulated phone vectors p^t -> FACS unit
+// coefficients per output frame, the minimisers of the paper's energy without the landmark term,
+//   w_p ||b - M p^t||^2 + w_s ||b - b^{t-1}||^2   over b in [0, 1]^46 (+ tongue_out),
+// with M the phone-to-units matrix (phoneme_map.h). The model and its constants: docs/animation.md.
+#include <array>
+#include <cstddef>
+#include <vector>
+
+#include "persona/core/error.h"
+#include "persona/core/face_state.h"
+#include "persona/tracker/phoneme_map.h"
+#include "persona/tracker/phones.h"
+
+namespace persona::animation {
+
+// Coarticulation is computed separately for three articulators, so that a phone can leave one of them
+// to its neighbours (tongue-only phones keep the jaw partly, the lips hardly at all).
+enum class Articulator : std::size_t { lips, jaw, tongue };
+inline constexpr std::size_t kNumArticulators = 3;
+// Which articulator drives channel c (jaw* units -> jaw, tongue_out -> tongue, everything else -> lips).
+Articulator articulator_of(std::size_t channel);
+
+struct CoarticulationConfig {
+  // Envelope of one phone (JALI, Edwards et al. 2016): rises before the sound, holds, decays after.
+  double onset_s = 0.120;             // rise starts this long before the phone
+  double onset_protrusion_s = 0.150;  // ... for lip-heavy phones (UW OW OY W SH ZH JH CH)
+  double sustain_fraction = 0.75;     // full weight up to this fraction of the phone
+  double decay_s = 0.120;             // then falls to 0 over this
+  double decay_protrusion_s = 0.150;  // ... for lip-heavy phones
+  // Dominance of phones whose sound is made behind the lips (L N T D G K NG): lips follow neighbours.
+  double tongue_only_lip_dominance = 0.15;
+  double tongue_only_jaw_dominance = 0.6;
+  // HH takes the following vowel's mouth.
+  double glottal_lip_dominance = 0.1;
+  double glottal_jaw_dominance = 0.3;
+  // Bilabials (P B M) and labiodentals (F V) reach their shape: inside the phone, after a ramp of this
+  // length (at most a quarter of the phone), their lip and jaw weight is 1.
+  double closure_ramp_s = 0.020;
+  // Pauses (Rhubarb Lip Sync): shorter than hold_s keep the previous shape, shorter than relax_s relax
+  // half-way to rest, longer ones go to rest.
+  double hold_s = 0.120;
+  double relax_s = 0.350;
+  double relax_dominance = 0.5;
+};
+
+struct AnimationConfig {
+  double fps = 30.0;
+  double w_phoneme = 15.0;  // paper Sec. 4.3
+  double w_smooth = 10.0;
+  CoarticulationConfig coarticulation;
+};
+
+// p^t: one phone vector per articulator, each non-negative and summing to 1 (column kSilence = rest).
+struct PhoneWeights {
+  std::array<std::array<double, kNumPhoneColumns>, kNumArticulators> w{};
+  const std::array<double, kNumPhoneColumns>& operator[](Articulator a) const {
+    return w[static_cast<std::size_t>(a)];
+  }
+};
+
+// Evaluates p^t for an alignment at any time.
+class Coarticulator {
+ public:
+  // Errors: unknown phone names, non-finite or negative-length times (ErrorCode::invalid_data).
+  static Result<Coarticulator> create(const Alignment& alignment, const CoarticulationConfig& config = {});
+  PhoneWeights weights(double time_s) const;
+
+ private:
+  struct Segment {
+    std::size_t phone = kSilence;
+    double start = 0, end = 0;
+    double rise_start = 0, full_start = 0, full_end = 0, fall_end = 0;  // trapezoid envelope
+    std::array<double, kNumArticulators> dominance{1, 1, 1};
+    bool closure = false;  // P B M F V
+  };
+  std::vector<Segment> segments_;
+  CoarticulationConfig config_;
+};
+
+// The phoneme term's target M p^t, each channel through its articulator's phone vector.
+ChannelVector phoneme_target(const PhonemeMap& map, const PhoneWeights& p);
+
+// One FaceState per output frame at time k / fps, k = 0 .. ceil(duration_s * fps) - 1 (at least one
+// frame). duration_s < 0: the alignment's end. The face starts at rest; has_pose is false.
+Result<std::vector<FaceState>> animate(const Alignment& alignment, const PhonemeMap& map,
+                                       const AnimationConfig& config = {}, double duration_s = -1.0);
+
+}  // namespace persona::animation
