@@ -4,6 +4,13 @@ add_library(persona_asset STATIC
   avatar_asset.cpp
   mesh_normals.cpp
   gltf_validate.cpp
+  gltf_accessors.cpp
+  gltf_nodes.cpp
+  gltf_mesh.cpp
+  gltf_materials.cpp
+  gltf_animation.cpp
+  gltf_loader.cpp
+  retarget.cpp
   deform_cpu.cpp)
 add_library(persona::asset ALIAS persona_asset)
 target_include_directories(persona_asset PUBLIC ${PROJECT_SOURCE_DIR}/engine/include)

@@ -48,7 +48,8 @@ AvatarAsset make_test_avatar(const TestAvatarOptions& options) {
   if (options.skinned) {
     for (const auto& p : prim.positions) {
       const float w1 = p.x > 0.0f ? 1.0f : (p.x < 0.0f ? 0.0f : 0.5f);
-      prim.joints.emplace_back(0u, 1u, 0u, 0u);
+      // Zero-weight slots name joint 0, as the loader normalises them.
+      prim.joints.emplace_back(0u, w1 > 0.0f ? 1u : 0u, 0u, 0u);
       prim.weights.emplace_back(1.0f - w1, w1, 0.0f, 0.0f);
     }
   }

@@ -27,7 +27,7 @@ struct TestAvatarOptions {
 // Nodes: 0 "avatar" (mesh 0, a root). Skinned: also 1 "joint_root" (root, at the origin) and its
 // child 2 "joint_tip" at translation (0.5, 0, 0); skin 0 = joints [1, 2], inverse bind matrices
 // identity and translate(-0.5, 0, 0); vertex weights: x < 0 -> joint 0, x > 0 -> joint 1,
-// x == 0 -> 0.5 each. Scene roots: the nodes without parent, ascending.
+// x == 0 -> 0.5 each (joints (0, 1, 0, 0), or (0, 0, 0, 0) where joint 1 has no weight). Scene roots: the nodes without parent, ascending.
 AvatarAsset make_test_avatar(const TestAvatarOptions& options = {});
 
 // The analytic deltas above (for known-answer checks).
