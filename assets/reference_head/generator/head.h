@@ -27,6 +27,11 @@ inline constexpr float kMouthY = -58.0f;      // stomion row (mouth slit)
 inline constexpr float kMouthX = 26.0f;       // mouth corner |x|
 inline constexpr float kIrisR = 5.9f;         // iris radius on the eyeball (mm)
 inline constexpr float kPupilR = 2.2f;
+// The mandible's lower border as seen from the front: y (mm) at |x| (gonion at |x| 48 mm).
+inline float mandible_y(float ax) {
+  float t = ax < 48.0f ? ax / 48.0f : 1.0f;
+  return -105.0f + 30.0f * t * t * (1.2f - 0.2f * t);
+}
 inline const glm::vec3 kCondyle{0.0f, -6.0f, 12.0f};  // jaw hinge axis (along x) through this point
 
 enum class Part : int { skin = 0, eye_left, eye_right, teeth, tongue, mouth };

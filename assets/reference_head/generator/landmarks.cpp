@@ -84,26 +84,32 @@ void annotate_landmarks(Head& h) {
       if (std::abs(p.x) < 0.8f && p.y < 0 && p.y > -40 && (tip < 0 || p.z > skin.pos[tip].z)) tip = int(v);
     }
     float ty = skin.pos[tip].y;
-    L[27] = nearest_front(skin, 0, kEyeY + 8.0f);
-    L[28] = nearest_front(skin, 0, kEyeY + 8.0f + (ty - kEyeY - 8.0f) / 3.0f);
-    L[29] = nearest_front(skin, 0, kEyeY + 8.0f + 2.0f * (ty - kEyeY - 8.0f) / 3.0f);
-    L[30] = tip;
-    const float nx[5] = {-12.0f, -6.0f, 0.0f, 6.0f, 12.0f}, ny[5] = {-33.0f, -35.0f, -36.5f, -35.0f, -33.0f};
+    // dlib's tip sits just below the most protruding point, its nasion near the upper-lid line.
+    ty -= 2.5f;
+    const float top = kEyeY + 2.0f;
+    L[27] = nearest_front(skin, 0, top);
+    L[28] = nearest_front(skin, 0, top + (ty - top) / 3.0f);
+    L[29] = nearest_front(skin, 0, top + 2.0f * (ty - top) / 3.0f);
+    L[30] = nearest_front(skin, 0, ty);
+    const float nx[5] = {-12.0f, -6.0f, 0.0f, 6.0f, 12.0f}, ny[5] = {-36.0f, -38.0f, -39.0f, -38.0f, -36.0f};
     for (int k = 0; k < 5; ++k) L[31 + k] = nearest_front(skin, nx[k], ny[k], 85.0f);
   }
   // Mouth: outer outline on the painted vermilion border, inner outline on the slit.
   {
-    const float ux[5] = {-14.0f, -5.0f, 0.0f, 5.0f, 14.0f};
+    const float ux[5] = {-16.0f, -5.5f, 0.0f, 5.5f, 16.0f};
     L[48] = nearest_front(skin, -(kMouthX + 1.0f), kMouthY);
     for (int k = 0; k < 5; ++k) L[49 + k] = nearest_front(skin, ux[k], kMouthY + lip_upper_height(std::abs(ux[k])));
     L[54] = nearest_front(skin, kMouthX + 1.0f, kMouthY);
     const float lx[5] = {16.0f, 7.5f, 0.0f, -7.5f, -16.0f};
-    for (int k = 0; k < 5; ++k) L[55 + k] = nearest_front(skin, lx[k], kMouthY - lip_lower_height(std::abs(lx[k])));
-    L[60] = corner(info.mouth_row, -kMouthX);
+    // The lower outline is traced where the lower lip's roll turns away from the light.
+    const float ld[5] = {1.8f, 3.5f, 4.2f, 3.5f, 1.8f};
+    for (int k = 0; k < 5; ++k) L[55 + k] = nearest_front(skin, lx[k], kMouthY - lip_lower_height(std::abs(lx[k])) - ld[k]);
+    // The inner corners sit a little inside the slit's ends.
+    L[60] = row_vertex(info.mouth_row, -(kMouthX - 5.0f), 1);
     L[61] = row_vertex(info.mouth_row, -9.0f, 1);
     L[62] = row_vertex(info.mouth_row, 0.0f, 1);
     L[63] = row_vertex(info.mouth_row, 9.0f, 1);
-    L[64] = corner(info.mouth_row, kMouthX);
+    L[64] = row_vertex(info.mouth_row, kMouthX - 5.0f, 1);
     L[65] = row_vertex(info.mouth_row, 9.0f, -1);
     L[66] = row_vertex(info.mouth_row, 0.0f, -1);
     L[67] = row_vertex(info.mouth_row, -9.0f, -1);
@@ -116,8 +122,9 @@ void annotate_landmarks(Head& h) {
     int i, j;
   };
   std::vector<Cand> cands;
-  int top_row = info.eye_row - 4;
+  int top_row = info.eye_row + 7;
   for (int j = 0; j <= top_row; ++j) {
+    if (info.row_y[j] < -75.0f) continue;  // below the gonion the neck is not the jaw line
     for (int s : {-1, 1}) {
       int bi = -1;
       float bx = -1;
@@ -130,15 +137,19 @@ void annotate_landmarks(Head& h) {
       if (bi >= 0) cands.push_back({project(skin.pos[info.node(bi, j, true)]), bi, j});
     }
   }
+  // Below the gonion the outline is the mandible's lower border (its shadow edge), one per column.
+  std::vector<int> border_row(info.cols, -1);
   for (int i = 0; i < info.cols - 1; ++i) {
     const glm::vec3& p0 = skin.pos[info.node(i, info.mouth_row, false)];
-    if (p0.z < 40.0f || std::abs(p0.x) > 45.0f) continue;
+    if (p0.z < 40.0f || std::abs(p0.x) > 47.0f) continue;
     int bj = -1;
-    float by = -1e30f;
+    float bd = 1e30f;
     for (int j = 1; j < info.mouth_row; ++j) {
-      float qy = project(skin.pos[info.node(i, j, true)]).y;
-      if (qy > by) { by = qy; bj = j; }
+      const glm::vec3& p = skin.pos[info.node(i, j, true)];
+      float d = std::abs(p.y - mandible_y(std::abs(p.x)));
+      if (d < bd) { bd = d; bj = j; }
     }
+    border_row[i] = bj;
     cands.push_back({project(skin.pos[info.node(i, bj, true)]), i, bj});
   }
   // Outline by angle around the face centre (0 = straight down, +pi/2 = image right): the
@@ -178,7 +189,7 @@ void annotate_landmarks(Head& h) {
       std::sort(row.begin(), row.end());
       for (auto& r : row) line.push_back(r.second);
     } else {
-      for (int j = info.mouth_row - 6; j >= 2; --j) line.push_back(info.node(cd.i, j, true));
+      for (int j = info.mouth_row - 6; j >= std::max(1, border_row[cd.i]); --j) line.push_back(info.node(cd.i, j, true));
     }
     h.landmarks.contour[l] = line;
     L[l] = info.node(cd.i, cd.j, true);

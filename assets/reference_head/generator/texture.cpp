@@ -138,7 +138,12 @@ void paint_texture(Head& h) {
           shade -= 0.12f * gauss(ax, p.y, kEyeX + 2.0f, kEyeY - 7.0f, 11.0f, 3.5f);
           shade -= 0.10f * gauss(ax, p.y, 18.0f, -45.0f, 5.0f, 10.0f);   // nasolabial folds
           shade -= 0.15f * gauss(ax, p.y, 0.0f, -75.0f, 14.0f, 3.0f);    // under the lower lip
-          shade -= 0.25f * gauss(ax, p.y, 0.0f, -105.0f, 30.0f, 5.0f);   // under the chin
+        }
+        if (p.z > -15.0f && ax < 60.0f) {
+          // The neck lies in the jaw's shadow: this edge is the jaw line a detector traces.
+          float d = mandible_y(ax) - p.y;
+          float s = smoothstep(-0.5f, 2.5f, d) * (1.0f - 0.45f * smoothstep(8.0f, 45.0f, d));
+          shade -= 0.42f * s * (1.0f - smoothstep(48.0f, 60.0f, ax));
         }
         // Lips and the mouth line.
         float lip = 0, mline = 0;
