@@ -1,0 +1,228 @@
+// persona_speech_eval: the speech stage on synthetic speech with exact truth. flite speaks each
+// sentence with each voice (clean, and with white noise at --snr dB); every speech mode aligns it; the
+// report gives phone error rate, the share of phone boundaries within 20 ms, mean boundary error and
+// the real-time factor per mode and condition. Results: docs/speech_eval.md.
+// GCC 12 at -O2 reports a false null dereference inside CLI11's inlined string split.
+#pragma GCC diagnostic ignored "-Wnull-dereference"
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+#include <sndfile.h>
+
+#include "generator.h"
+#include "metrics.h"
+#include "persona/core/log.h"
+
+#ifdef PERSONA_EVAL_WITH_SPEECH
+#include "persona/tracker/speech.h"
+#endif
+
+using namespace persona;
+using namespace persona::speech_eval;
+
+namespace {
+
+struct Tally {
+  PhoneScore score;
+  double audio_s = 0.0;
+  double compute_s = 0.0;
+  std::size_t utterances = 0;
+  std::size_t failures = 0;
+};
+
+std::vector<std::string> split_list(const std::string& s) {
+  std::vector<std::string> out;
+  std::stringstream ss(s);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    if (!item.empty()) out.push_back(item);
+  }
+  return out;
+}
+
+// The truth's phones spread evenly over its speech interval: what an aligner that knows the phones but
+// not the timing would get. A floor for the boundary share.
+std::vector<TimedPhone> uniform_baseline(const std::vector<TimedPhone>& truth) {
+  const auto speech = speech_phones(truth);
+  if (speech.empty()) return {};
+  const double a = speech.front().start, b = speech.back().end;
+  const double step = (b - a) / static_cast<double>(speech.size());
+  std::vector<TimedPhone> out;
+  for (std::size_t i = 0; i < speech.size(); ++i)
+    out.push_back({speech[i].phone, a + step * static_cast<double>(i), a + step * static_cast<double>(i + 1)});
+  return out;
+}
+
+bool write_wav(const std::string& path, const SynthUtterance& u) {
+  SF_INFO info{};
+  info.samplerate = u.sample_rate;
+  info.channels = 1;
+  info.format = SF_FORMAT_WAV | SF_FORMAT_PCM_16;
+  SNDFILE* f = sf_open(path.c_str(), SFM_WRITE, &info);
+  if (!f) return false;
+  const auto n = static_cast<sf_count_t>(u.samples.size());
+  const bool ok = sf_write_float(f, u.samples.data(), n) == n;
+  sf_close(f);
+  return ok;
+}
+
+bool write_truth(const std::string& path, const SynthUtterance& u) {
+  std::ofstream out(path);
+  out << "{\"text\": \"" << u.text << "\", \"voice\": \"" << u.voice << "\", \"words\": [], \"phones\": [";
+  for (std::size_t i = 0; i < u.phones.size(); ++i) {
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "%s{\"phone\": \"%s\", \"start\": %.4f, \"end\": %.4f}", i ? ", " : "",
+                  u.phones[i].phone.c_str(), u.phones[i].start, u.phones[i].end);
+    out << buf;
+  }
+  out << "]}\n";
+  return static_cast<bool>(out);
+}
+
+std::string row(const std::string& mode, const std::string& cond, const Tally& t) {
+  char buf[400];
+  const double rtf = t.audio_s > 0 ? t.compute_s / t.audio_s : 0.0;
+  std::snprintf(buf, sizeof buf, "| %s | %s | %zu | %zu | %.1f%% | %.1f%% | %.1f ms | %.3f | %zu |", mode.c_str(),
+                cond.c_str(), t.utterances, t.score.ref_phones, 100.0 * t.score.per(), 100.0 * t.score.boundary_share(),
+                1000.0 * t.score.mean_abs_error(), rtf, t.failures);
+  return buf;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"persona_speech_eval: phone error rate and boundary accuracy of the speech modes on flite speech"};
+  std::string sentences_path = PERSONA_EVAL_SENTENCES;
+  std::size_t count = 0;
+  std::string voices = "kal,slt";
+  std::string modes = "transcript,recognize,phones";
+  std::string conditions = "clean,noisy";
+  double snr_db = 20.0;
+  std::string dump_dir;
+  std::string report_path;
+  double tolerance_ms = 20.0;
+  app.add_option("--sentences", sentences_path, "sentence list, one per line")->capture_default_str();
+  app.add_option("--count", count, "use the first N sentences (0: all)");
+  app.add_option("--voices", voices, "flite voices: kal, slt, rms")->capture_default_str();
+  app.add_option("--modes", modes, "transcript, recognize, phones (and the references oracle, uniform)")->capture_default_str();
+  app.add_option("--conditions", conditions, "clean, noisy")->capture_default_str();
+  app.add_option("--snr", snr_db, "noise level of the noisy condition, dB")->capture_default_str();
+  app.add_option("--tolerance-ms", tolerance_ms, "boundary tolerance")->capture_default_str();
+  app.add_option("--dump", dump_dir, "also write each utterance as WAV + truth alignment JSON here");
+  app.add_option("--report", report_path, "write the markdown table here too");
+  CLI11_PARSE(app, argc, argv);
+
+  auto sentences = read_sentences(sentences_path);
+  if (!sentences) {
+    log::error("{}", sentences.error().describe());
+    return 3;
+  }
+  if (count > 0 && count < sentences->size()) sentences->resize(count);
+  const auto voice_list = split_list(voices);
+  const auto mode_list = split_list(modes);
+  const auto cond_list = split_list(conditions);
+  if (!dump_dir.empty()) std::filesystem::create_directories(dump_dir);
+
+#ifdef PERSONA_EVAL_WITH_SPEECH
+  SpeechConfig sc;
+  sc.threads = 1;  // the real-time factor is per core
+  auto engine = SpeechEngine::create(sc);
+  if (!engine) {
+    log::error("{}", engine.error().describe());
+    return 3;
+  }
+#endif
+
+  std::map<std::pair<std::string, std::string>, Tally> tallies;
+  std::map<std::tuple<std::string, std::string, std::string>, Tally> per_voice;
+  const std::size_t total = voice_list.size() * sentences->size();
+  Progress progress("speech eval", total);
+  std::size_t done = 0;
+  for (const auto& voice : voice_list) {
+    for (std::size_t si = 0; si < sentences->size(); ++si) {
+      auto clean = synthesize((*sentences)[si], voice, 16000);
+      if (!clean) {
+        log::error("{}", clean.error().describe());
+        return 1;
+      }
+      for (const auto& cond : cond_list) {
+        SynthUtterance u = clean.value();
+        if (cond == "noisy") {
+          add_noise(u, snr_db, static_cast<std::uint32_t>(si * 7919 + std::hash<std::string>{}(voice) % 1000));
+        } else if (cond != "clean") {
+          log::error("unknown condition '{}'", cond);
+          return 2;
+        }
+        if (!dump_dir.empty()) {
+          const std::string stem = dump_dir + "/" + voice + "_" + cond + "_" + std::to_string(si);
+          if (!write_wav(stem + ".wav", u) || !write_truth(stem + ".json", u)) log::warn("cannot write {}", stem);
+        }
+        for (const auto& mode : mode_list) {
+          std::vector<TimedPhone> hyp;
+          bool ok = true;
+          const auto t0 = std::chrono::steady_clock::now();
+          if (mode == "oracle") {
+            hyp = u.phones;
+          } else if (mode == "uniform") {
+            hyp = uniform_baseline(u.phones);
+          } else {
+#ifdef PERSONA_EVAL_WITH_SPEECH
+            AudioClip clip;
+            clip.samples = u.samples;
+            clip.sample_rate = u.sample_rate;
+            clip.source_rate = u.sample_rate;
+            clip.source_duration = u.duration();
+            Result<Alignment> r = Error{ErrorCode::invalid_argument, "unknown mode", mode};
+            if (mode == "transcript") r = engine->align_transcript(clip, u.text);
+            else if (mode == "recognize") r = engine->recognize(clip);
+            else if (mode == "phones") r = engine->decode_phones(clip);
+            if (r) {
+              hyp = r->phones;
+            } else {
+              ok = false;
+              log::warn("{} on '{}' ({}): {}", mode, u.text, voice, r.error().describe());
+            }
+#else
+            log::error("mode '{}' needs persona_speech, which this build does not have", mode);
+            return 2;
+#endif
+          }
+          const double dt = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+          const PhoneScore s = score_phones(u.phones, hyp, tolerance_ms / 1000.0);
+          for (Tally* t : {&tallies[{mode, cond}], &per_voice[{mode, cond, voice}]}) {
+            t->score += s;
+            t->audio_s += u.duration();
+            t->compute_s += dt;
+            ++t->utterances;
+            if (!ok) ++t->failures;
+          }
+        }
+      }
+      progress.step(++done);
+    }
+  }
+
+  std::ostringstream md;
+  md << "| mode | condition | utterances | ref phones | PER | boundaries within " << tolerance_ms
+     << " ms | mean boundary error | x real time | failures |\n|---|---|---|---|---|---|---|---|---|\n";
+  for (const auto& mode : mode_list)
+    for (const auto& cond : cond_list) md << row(mode, cond, tallies[{mode, cond}]) << "\n";
+  md << "\nPer voice:\n\n| mode | condition/voice | utterances | ref phones | PER | boundaries within " << tolerance_ms
+     << " ms | mean boundary error | x real time | failures |\n|---|---|---|---|---|---|---|---|---|\n";
+  for (const auto& mode : mode_list)
+    for (const auto& cond : cond_list)
+      for (const auto& voice : voice_list) md << row(mode, cond + "/" + voice, per_voice[{mode, cond, voice}]) << "\n";
+  std::fputs(md.str().c_str(), stdout);
+  if (!report_path.empty()) {
+    std::ofstream out(report_path);
+    out << md.str();
+  }
+  return 0;
+}

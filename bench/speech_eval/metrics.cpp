@@ -1,0 +1,131 @@
+#include "metrics.h"
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <limits>
+
+namespace persona::speech_eval {
+
+std::string canonical_phone(std::string_view name) {
+  std::string p;
+  for (char c : name) {
+    if (std::isdigit(static_cast<unsigned char>(c))) continue;
+    p.push_back(static_cast<char>(std::toupper(static_cast<unsigned char>(c))));
+  }
+  if (p.empty() || p == "SIL" || p == "PAU" || p == "SP" || p == "H#") return "";
+  if (p == "AX") return "AH";
+  if (p == "AXR") return "ER";
+  return p;
+}
+
+std::vector<TimedPhone> speech_phones(const std::vector<TimedPhone>& phones) {
+  std::vector<TimedPhone> out;
+  for (const auto& p : phones) {
+    std::string c = canonical_phone(p.phone);
+    if (c.empty()) continue;
+    out.push_back({c, p.start, p.end});
+  }
+  return out;
+}
+
+EditPath edit_path(const std::vector<std::string>& ref, const std::vector<std::string>& hyp) {
+  const std::size_t n = ref.size(), m = hyp.size();
+  std::vector<std::vector<std::size_t>> d(n + 1, std::vector<std::size_t>(m + 1, 0));
+  for (std::size_t i = 0; i <= n; ++i) d[i][0] = i;
+  for (std::size_t j = 0; j <= m; ++j) d[0][j] = j;
+  for (std::size_t i = 1; i <= n; ++i) {
+    for (std::size_t j = 1; j <= m; ++j) {
+      const std::size_t sub = d[i - 1][j - 1] + (ref[i - 1] == hyp[j - 1] ? 0 : 1);
+      d[i][j] = std::min({sub, d[i - 1][j] + 1, d[i][j - 1] + 1});
+    }
+  }
+  EditPath path;
+  path.ref_to_hyp.assign(n, -1);
+  std::size_t i = n, j = m;
+  while (i > 0 || j > 0) {
+    if (i > 0 && j > 0 && d[i][j] == d[i - 1][j - 1] + (ref[i - 1] == hyp[j - 1] ? 0 : 1)) {
+      if (ref[i - 1] == hyp[j - 1]) {
+        ++path.matches;
+      } else {
+        ++path.substitutions;
+      }
+      path.ref_to_hyp[i - 1] = static_cast<long>(j - 1);
+      --i, --j;
+    } else if (i > 0 && d[i][j] == d[i - 1][j] + 1) {
+      ++path.deletions;
+      --i;
+    } else {
+      ++path.insertions;
+      --j;
+    }
+  }
+  return path;
+}
+
+PhoneScore& PhoneScore::operator+=(const PhoneScore& o) {
+  ref_phones += o.ref_phones;
+  errors += o.errors;
+  substitutions += o.substitutions;
+  deletions += o.deletions;
+  insertions += o.insertions;
+  boundaries += o.boundaries;
+  boundaries_within += o.boundaries_within;
+  abs_error_sum += o.abs_error_sum;
+  matched_boundaries += o.matched_boundaries;
+  return *this;
+}
+
+PhoneScore score_phones(const std::vector<TimedPhone>& ref_in, const std::vector<TimedPhone>& hyp_in,
+                        double tolerance_s) {
+  const auto ref = speech_phones(ref_in);
+  const auto hyp = speech_phones(hyp_in);
+  std::vector<std::string> r, h;
+  for (const auto& p : ref) r.push_back(p.phone);
+  for (const auto& p : hyp) h.push_back(p.phone);
+  const EditPath path = edit_path(r, h);
+
+  PhoneScore s;
+  s.ref_phones = ref.size();
+  s.substitutions = path.substitutions;
+  s.deletions = path.deletions;
+  s.insertions = path.insertions;
+  s.errors = path.substitutions + path.deletions + path.insertions;
+
+  // Each reference boundary with its candidate hypothesis times: a phone's start is matched by its
+  // counterpart's start, its end by its counterpart's end; a boundary shared by two adjacent phones
+  // (end of one == start of the next) is one boundary and takes the closer candidate.
+  constexpr double kShared = 1e-6;
+  std::size_t i = 0;
+  while (i < ref.size()) {
+    const long hi = path.ref_to_hyp[i];
+    // Start of phone i (unless it is the previous phone's end, handled there).
+    const bool shared_with_prev = i > 0 && std::abs(ref[i - 1].end - ref[i].start) < kShared;
+    if (!shared_with_prev) {
+      ++s.boundaries;
+      if (hi >= 0) {
+        const double e = std::abs(hyp[static_cast<std::size_t>(hi)].start - ref[i].start);
+        s.abs_error_sum += e;
+        ++s.matched_boundaries;
+        if (e <= tolerance_s) ++s.boundaries_within;
+      }
+    }
+    // End of phone i, possibly shared with the start of i + 1.
+    ++s.boundaries;
+    double best = std::numeric_limits<double>::infinity();
+    if (hi >= 0) best = std::abs(hyp[static_cast<std::size_t>(hi)].end - ref[i].end);
+    if (i + 1 < ref.size() && std::abs(ref[i].end - ref[i + 1].start) < kShared) {
+      const long hn = path.ref_to_hyp[i + 1];
+      if (hn >= 0) best = std::min(best, std::abs(hyp[static_cast<std::size_t>(hn)].start - ref[i + 1].start));
+    }
+    if (std::isfinite(best)) {
+      s.abs_error_sum += best;
+      ++s.matched_boundaries;
+      if (best <= tolerance_s) ++s.boundaries_within;
+    }
+    ++i;
+  }
+  return s;
+}
+
+}  // namespace persona::speech_eval

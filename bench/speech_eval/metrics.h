@@ -1,0 +1,50 @@
+#pragma once
+// Scoring a phone alignment against the truth: phone error rate (Levenshtein over the phone
+// sequences, silence excluded) and the share of reference phone boundaries that the hypothesis
+// places within a tolerance (20 ms), matched along the edit path.
+#include <cstddef>
+#include <string>
+#include <vector>
+
+#include "persona/tracker/phones.h"
+
+namespace persona::speech_eval {
+
+// Phones without silence, upper case, stress removed; "ax" -> AH (flite), "pau"/"sil"/"sp" dropped.
+std::vector<TimedPhone> speech_phones(const std::vector<TimedPhone>& phones);
+// The same mapping for one name; "" for silence.
+std::string canonical_phone(std::string_view name);
+
+struct EditPath {
+  std::size_t substitutions = 0, deletions = 0, insertions = 0, matches = 0;
+  // Reference index -> hypothesis index on the diagonal of the path (match or substitution), -1 if deleted.
+  std::vector<long> ref_to_hyp;
+};
+
+// Minimum edit path from ref to hyp (unit costs; ties prefer the diagonal).
+EditPath edit_path(const std::vector<std::string>& ref, const std::vector<std::string>& hyp);
+
+struct PhoneScore {
+  std::size_t ref_phones = 0;
+  std::size_t errors = 0;  // S + D + I
+  std::size_t substitutions = 0, deletions = 0, insertions = 0;
+  std::size_t boundaries = 0;         // reference boundaries (starts and ends of speech phones, shared ones once)
+  std::size_t boundaries_within = 0;  // ... placed within the tolerance by a phone on the diagonal of the path
+  double abs_error_sum = 0.0;         // seconds, over boundaries that have a matched counterpart
+  std::size_t matched_boundaries = 0;
+
+  double per() const { return ref_phones ? static_cast<double>(errors) / static_cast<double>(ref_phones) : 0.0; }
+  double boundary_share() const {
+    return boundaries ? static_cast<double>(boundaries_within) / static_cast<double>(boundaries) : 0.0;
+  }
+  double mean_abs_error() const {
+    return matched_boundaries ? abs_error_sum / static_cast<double>(matched_boundaries) : 0.0;
+  }
+  PhoneScore& operator+=(const PhoneScore& o);
+};
+
+// Scores hyp against ref (both may contain silence; it is removed first).
+PhoneScore score_phones(const std::vector<TimedPhone>& ref, const std::vector<TimedPhone>& hyp,
+                        double tolerance_s = 0.020);
+
+}  // namespace persona::speech_eval
