@@ -1,0 +1,35 @@
+#pragma once
+// The deformation compute pass (shaders/morph_skin.comp): one dispatch per avatar per frame.
+#include <volk.h>
+
+#include "context.h"
+#include "gpu_avatar.h"
+
+namespace persona::gpu {
+
+class DeformPass {
+ public:
+  explicit DeformPass(const Context& ctx);
+  ~DeformPass();
+  DeformPass(const DeformPass&) = delete;
+  DeformPass& operator=(const DeformPass&) = delete;
+
+  VkDescriptorSetLayout set_layout() const { return set_layout_; }
+  // Writes the avatar's descriptor set (allocated by the caller from the avatar's pool).
+  void write_set(const GpuAvatar& avatar) const;
+  // Uploads this frame's inputs and dispatches. Orders itself after earlier frames' reads of the
+  // output (vertex input) and of the frame buffer; the caller orders the output before drawing.
+  void record(VkCommandBuffer cmd, const GpuAvatar& avatar, const FrameInputs& in) const;
+
+ private:
+  const Context& ctx_;
+  VkDescriptorSetLayout set_layout_ = VK_NULL_HANDLE;
+  VkPipelineLayout layout_ = VK_NULL_HANDLE;
+  VkPipeline pipeline_ = VK_NULL_HANDLE;
+};
+
+// vkCmdUpdateBuffer in the 64 KiB pieces it allows.
+void update_buffer(const Context& ctx, VkCommandBuffer cmd, VkBuffer buffer, VkDeviceSize offset, const void* data,
+                   VkDeviceSize bytes);
+
+}  // namespace persona::gpu

@@ -1,0 +1,208 @@
+#include "gpu_avatar.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <limits>
+
+#include "persona/core/log.h"
+
+namespace persona::gpu {
+namespace {
+
+bool all_zero(const std::vector<glm::vec3>& v) {
+  return std::all_of(v.begin(), v.end(), [](const glm::vec3& d) { return d.x == 0.0f && d.y == 0.0f && d.z == 0.0f; });
+}
+
+template <class T>
+std::uint32_t to_u32(T v) {
+  if (v > static_cast<T>(std::numeric_limits<std::uint32_t>::max() / 8))
+    fail(ErrorCode::unsupported, "the avatar is too large for the GPU layout");
+  return static_cast<std::uint32_t>(v);
+}
+
+}  // namespace
+
+GpuAvatar::~GpuAvatar() {
+  if (pool) ctx->vk().vkDestroyDescriptorPool(ctx->device(), pool, nullptr);
+}
+
+const GpuMaterial& GpuAvatar::material_of(const Segment& s) const {
+  int m = asset->meshes[static_cast<std::size_t>(s.mesh)].primitives[static_cast<std::size_t>(s.primitive)].material;
+  if (m < 0 || static_cast<std::size_t>(m) >= materials.size() - 1) return materials.back();
+  return materials[static_cast<std::size_t>(m)];
+}
+
+std::unique_ptr<GpuAvatar> upload_avatar(const Context& ctx, Allocator& alloc, std::shared_ptr<const AvatarAsset> asset_ptr) {
+  if (!asset_ptr) fail(ErrorCode::invalid_argument, "add_avatar: null asset");
+  auto av = std::make_unique<GpuAvatar>(ctx);
+  av->asset = std::move(asset_ptr);
+  const AvatarAsset& asset = *av->asset;
+  av->pose = AvatarPose::rest(asset);
+  av->instances = mesh_instances(asset);
+  if (av->instances.empty()) fail(ErrorCode::invalid_data, "the avatar's default scene has no mesh", asset.source);
+
+  // Static per-primitive data, shared by every instance of a mesh.
+  std::vector<float> base, deltas;
+  std::vector<glm::uvec4> skin;
+  std::vector<glm::vec2> uv;
+  std::vector<std::uint32_t> indices;
+  av->layouts.resize(asset.meshes.size());
+  for (std::size_t m = 0; m < asset.meshes.size(); ++m) {
+    for (const Primitive& prim : asset.meshes[m].primitives) {
+      PrimitiveLayout L;
+      L.base_first = to_u32(base.size() / 6);
+      L.vertex_count = to_u32(prim.positions.size());
+      for (std::size_t v = 0; v < prim.positions.size(); ++v) {
+        const glm::vec3 p = prim.positions[v];
+        const glm::vec3 n = v < prim.normals.size() ? prim.normals[v] : glm::vec3(0.0f, 0.0f, 1.0f);
+        base.insert(base.end(), {p.x, p.y, p.z, n.x, n.y, n.z});
+        uv.push_back(v < prim.uv0.size() ? prim.uv0[v] : glm::vec2(0.0f));
+      }
+      if (!prim.joints.empty()) {
+        L.skin_first = to_u32(skin.size() / 2);
+        for (std::size_t v = 0; v < prim.positions.size(); ++v) {
+          skin.push_back(prim.joints[v]);
+          glm::uvec4 wbits;
+          std::memcpy(&wbits, &prim.weights[v], sizeof wbits);
+          skin.push_back(wbits);
+        }
+      }
+      L.index_first = to_u32(indices.size());
+      L.index_count = to_u32(prim.indices.size());
+      indices.insert(indices.end(), prim.indices.begin(), prim.indices.end());
+      for (const MorphTargetDeltas& t : prim.targets) {
+        auto put = [&](const std::vector<glm::vec3>& d) -> std::uint32_t {
+          if (d.empty() || all_zero(d)) return kNone;
+          std::uint32_t off = to_u32(deltas.size());
+          for (const glm::vec3& x : d) deltas.insert(deltas.end(), {x.x, x.y, x.z});
+          return off;
+        };
+        L.position_offset.push_back(put(t.positions));
+        L.normal_offset.push_back(put(t.normals));
+      }
+      av->layouts[m].push_back(std::move(L));
+    }
+  }
+
+  // Joint matrices: each skin's joints in one run of the frame buffer.
+  for (const Skin& s : asset.skins) {
+    av->skin_joint_first.push_back(av->joint_total);
+    av->joint_total += to_u32(s.joints.size());
+  }
+
+  // Segments and workgroups.
+  std::vector<glm::uvec4> statics;
+  std::vector<glm::uvec4> groups;
+  std::uint32_t max_active = 0;
+  for (std::size_t i = 0; i < av->instances.size(); ++i) {
+    const MeshInstance& inst = av->instances[i];
+    const Mesh& mesh = asset.meshes[static_cast<std::size_t>(inst.mesh)];
+    for (std::size_t p = 0; p < mesh.primitives.size(); ++p) {
+      const PrimitiveLayout& L = av->layouts[static_cast<std::size_t>(inst.mesh)][p];
+      Segment s{static_cast<int>(i), inst.mesh, static_cast<int>(p), av->output_vertices};
+      const bool skinned = inst.skin >= 0 && L.skin_first != kNone;
+      const std::uint32_t seg = to_u32(av->segments.size());
+      statics.push_back({L.base_first, s.out_first, L.vertex_count, skinned ? L.skin_first : 0u});
+      statics.push_back({skinned ? av->skin_joint_first[static_cast<std::size_t>(inst.skin)] : 0u, skinned ? 1u : 0u, 0u, 0u});
+      for (std::uint32_t first = 0; first < L.vertex_count; first += kDeformGroupSize) groups.push_back({seg, first, 0u, 0u});
+      av->output_vertices += L.vertex_count;
+      max_active += to_u32(mesh.target_names.size());
+      av->segments.push_back(s);
+    }
+  }
+  av->groups_first = to_u32(statics.size());
+  statics.insert(statics.end(), groups.begin(), groups.end());
+  av->group_count = to_u32(groups.size());
+  if (av->group_count > ctx.properties().limits.maxComputeWorkGroupCount[0])
+    fail(ErrorCode::unsupported, "the avatar has more vertices than one dispatch covers", asset.source);
+  const std::uint32_t segment_count = to_u32(av->segments.size());
+  av->active_first = segment_count;
+  av->joints_first = segment_count + max_active;
+  av->frame_capacity = av->joints_first + 4 * av->joint_total;
+  av->delta_bytes = deltas.size() * sizeof(float);
+
+  // Rest bounds in world space, for the orbit camera.
+  glm::vec3 lo(std::numeric_limits<float>::max()), hi(-std::numeric_limits<float>::max());
+  for (const DeformedInstance& d : deform_cpu(asset, av->pose))
+    for (const DeformedPrimitive& dp : d.primitives)
+      for (const glm::vec3& p : dp.positions) {
+        glm::vec3 w = glm::vec3(d.model * glm::vec4(p, 1.0f));
+        lo = glm::min(lo, w);
+        hi = glm::max(hi, w);
+      }
+  if (!(lo.x <= hi.x)) fail(ErrorCode::invalid_data, "the avatar has no vertices", asset.source);
+  av->bounds_min = lo;
+  av->bounds_max = hi;
+
+  // Buffers. Device-local; lavapipe's only heap is host memory anyway.
+  const VkBufferUsageFlags storage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT;
+  const VkPipelineStageFlags cs = VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT;
+  const VkPipelineStageFlags vi = VK_PIPELINE_STAGE_VERTEX_INPUT_BIT;
+  auto sz = [](std::size_t n, std::size_t elem) { return static_cast<VkDeviceSize>(std::max<std::size_t>(n * elem, 16)); };
+  av->uploads = std::make_unique<Uploader>(ctx, alloc);
+  Uploader& up = *av->uploads;
+  av->base = Buffer(ctx, alloc, sz(base.size(), 4), storage, MemoryUsage::device_local);
+  up.buffer(av->base, base.data(), base.size() * 4, cs, VK_ACCESS_SHADER_READ_BIT);
+  av->skin = Buffer(ctx, alloc, sz(skin.size(), 16), storage, MemoryUsage::device_local);
+  up.buffer(av->skin, skin.data(), skin.size() * 16, cs, VK_ACCESS_SHADER_READ_BIT);
+  av->deltas = Buffer(ctx, alloc, sz(deltas.size(), 4), storage, MemoryUsage::device_local);
+  up.buffer(av->deltas, deltas.data(), deltas.size() * 4, cs, VK_ACCESS_SHADER_READ_BIT);
+  av->statics = Buffer(ctx, alloc, sz(statics.size(), 16), storage, MemoryUsage::device_local);
+  up.buffer(av->statics, statics.data(), statics.size() * 16, cs, VK_ACCESS_SHADER_READ_BIT);
+  av->frame = Buffer(ctx, alloc, sz(av->frame_capacity, 16), storage, MemoryUsage::device_local);
+  av->output = Buffer(ctx, alloc, sz(av->output_vertices, 24),
+                      VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_VERTEX_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT,
+                      MemoryUsage::device_local);
+  av->uv = Buffer(ctx, alloc, sz(uv.size(), 8), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT,
+                  MemoryUsage::device_local);
+  up.buffer(av->uv, uv.data(), uv.size() * 8, vi, VK_ACCESS_VERTEX_ATTRIBUTE_READ_BIT);
+  av->indices = Buffer(ctx, alloc, sz(indices.size(), 4), VK_BUFFER_USAGE_INDEX_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT,
+                       MemoryUsage::device_local);
+  up.buffer(av->indices, indices.data(), indices.size() * 4, vi, VK_ACCESS_INDEX_READ_BIT);
+  log::debug("avatar {}: {} segments, {} output vertices, {} KiB of deltas, {} joints", asset.source,
+             av->segments.size(), av->output_vertices, av->delta_bytes / 1024, av->joint_total);
+  return av;
+}
+
+FrameInputs build_frame_inputs(const GpuAvatar& av) {
+  const AvatarAsset& asset = *av.asset;
+  FrameInputs in;
+  in.frame.assign(av.frame_capacity, glm::uvec4(0u));
+  const std::vector<glm::mat4> world = world_matrices(asset, av.pose);
+
+  for (std::size_t s = 0; s < asset.skins.size(); ++s) {
+    const std::vector<glm::mat4> joints = joint_matrices(asset, world, static_cast<int>(s));
+    std::uint32_t at = av.joints_first + 4 * av.skin_joint_first[s];
+    for (const glm::mat4& j : joints)
+      for (int c = 0; c < 4; ++c) std::memcpy(&in.frame[at++], &j[c], sizeof(glm::vec4));
+  }
+
+  std::vector<std::vector<int>> active(asset.meshes.size());
+  for (std::size_t m = 0; m < asset.meshes.size(); ++m) active[m] = active_targets(av.pose, static_cast<int>(m));
+
+  std::uint32_t next = av.active_first;
+  for (std::size_t i = 0; i < av.segments.size(); ++i) {
+    const Segment& seg = av.segments[i];
+    const PrimitiveLayout& L = av.layouts[static_cast<std::size_t>(seg.mesh)][static_cast<std::size_t>(seg.primitive)];
+    const std::uint32_t first = next;
+    for (int t : active[static_cast<std::size_t>(seg.mesh)]) {
+      const auto ti = static_cast<std::size_t>(t);
+      if (ti >= L.position_offset.size()) continue;
+      if (L.position_offset[ti] == kNone && L.normal_offset[ti] == kNone) continue;
+      float w = av.pose.weights[static_cast<std::size_t>(seg.mesh)][ti];
+      glm::uvec4 e{L.position_offset[ti], L.normal_offset[ti], 0u, 0u};
+      std::memcpy(&e.z, &w, sizeof w);
+      in.frame[next++] = e;
+    }
+    in.frame[i] = {first, next - first, 0u, 0u};
+  }
+  in.active_total = next - av.active_first;
+
+  in.models.reserve(av.instances.size());
+  for (const MeshInstance& inst : av.instances)
+    in.models.push_back(inst.skin >= 0 ? glm::mat4(1.0f) : world[static_cast<std::size_t>(inst.node)]);
+  return in;
+}
+
+}  // namespace persona::gpu
