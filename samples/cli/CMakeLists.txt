@@ -1,7 +1,7 @@
 # Each subcommand lives in its own <name>_command.cpp and registers itself (command.h).
 file(GLOB _cli_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_executable(persona ${_cli_sources})
-target_link_libraries(persona PRIVATE persona::core CLI11::CLI11)
+target_link_libraries(persona PRIVATE persona::core CLI11::CLI11 nlohmann_json::nlohmann_json)
 foreach(lib persona_asset persona_engine persona_audio persona_speech persona_animation persona_reference_head)
   if(TARGET ${lib})
     target_link_libraries(persona PRIVATE ${lib})
@@ -9,5 +9,6 @@ foreach(lib persona_asset persona_engine persona_audio persona_speech persona_an
 endforeach()
 target_compile_definitions(persona PRIVATE
   PERSONA_ASSETS_DIR="${PROJECT_SOURCE_DIR}/assets"
-  PERSONA_ASSETS_BUILD_DIR="${PROJECT_BINARY_DIR}/assets")
+  PERSONA_ASSETS_BUILD_DIR="${PROJECT_BINARY_DIR}/assets"
+  PERSONA_ASSIMP_MODELS_DIR="${PERSONA_ASSIMP_MODELS_DIR}")
 persona_target_defaults(persona)
