@@ -55,8 +55,10 @@ std::vector<IdentityMode> build_identity(const Head& h) {
       {"brow_ridge", [](const glm::vec3& p, float) { return glm::vec3(0, 0, 2.5f * gauss(std::abs(p.x), p.y, 28.0f, 27.0f, 18.0f, 6.0f) * front(p)); }},
       {"cheekbones", [](const glm::vec3& p, float) { return gauss(std::abs(p.x), p.y, 48.0f, -8.0f, 12.0f, 10.0f) * front(p) * glm::vec3(sgn(p.x) * 2.0f, 0, 3.0f); }},
       {"cheek_fullness", [](const glm::vec3& p, float) { return gauss(std::abs(p.x), p.y, 45.0f, -48.0f, 13.0f, 14.0f) * front(p) * glm::vec3(sgn(p.x) * 3.0f, 0, 1.0f); }},
-      {"upper_lip", [](const glm::vec3& p, float j) { return glm::vec3(0, 0, 2.0f * (1 - j) * mouth_area(p)); }},
-      {"lower_lip", [](const glm::vec3& p, float j) { return glm::vec3(0, 0, 2.0f * j * mouth_area(p)); }},
+      // Lip fullness follows the lip rolls of the relief (smooth across the corners, equal on both
+      // copies of the mouth slit, so the lips never cross).
+      {"upper_lip", [](const glm::vec3& p, float) { return glm::vec3(0, 0, 2.0f * gauss(p.x, p.y, 0, kMouthY + 4.5f, 20.0f, 4.5f) * front(p)); }},
+      {"lower_lip", [](const glm::vec3& p, float) { return glm::vec3(0, 0, 2.0f * gauss(p.x, p.y, 0, kMouthY - 5.0f, 20.0f, 5.0f) * front(p)); }},
       {"mouth_width", [](const glm::vec3& p, float) { return glm::vec3(0.1f * p.x * mouth_area(p), 0, 0); }},
       {"mouth_height", [](const glm::vec3& p, float) { return glm::vec3(0, -3.0f * gauss(p.x, p.y, 0, kMouthY, 25.0f, 14.0f) * front(p), 0); }},
       {"forehead_slope", [](const glm::vec3& p, float) { return glm::vec3(0, 0, -0.06f * std::max(0.0f, p.y - 30.0f) * front(p) * (1 - smoothstep(90.0f, 120.0f, p.y))); }},

@@ -162,6 +162,42 @@ std::vector<glm::vec2> project_landmarks(std::span<const glm::vec3> positions, s
   return out;
 }
 
+std::array<int, 68> landmarks_for_view(const FaceModel& model, std::span<const glm::vec3> positions,
+                                       const glm::mat4& view_proj) {
+  std::array<int, 68> out = model.landmarks;
+  auto proj = [&](int v) {
+    glm::vec4 c = view_proj * glm::vec4(positions[std::size_t(v)], 1.0f);
+    return glm::vec2(c.x / c.w, c.y / c.w);
+  };
+  auto valid = [&](int v) { return v >= 0 && std::size_t(v) < positions.size(); };
+  glm::vec2 centre(0.0f);
+  int n = 0;
+  for (int k = 27; k <= 35; ++k)
+    if (valid(model.landmarks[std::size_t(k)])) {
+      centre += proj(model.landmarks[std::size_t(k)]);
+      ++n;
+    }
+  if (n == 0) return out;
+  centre /= float(n);
+  for (std::size_t k = 0; k < 17; ++k) {
+    const auto& line = model.contour[k];
+    if (!valid(model.landmarks[k])) continue;
+    glm::vec2 u = proj(model.landmarks[k]) - centre;
+    if (glm::dot(u, u) <= 0.0f) continue;
+    u = glm::normalize(u);
+    float best = -1e30f;
+    for (int v : line) {
+      if (!valid(v)) continue;
+      float d = glm::dot(proj(v) - centre, u);
+      if (d > best) {
+        best = d;
+        out[k] = v;
+      }
+    }
+  }
+  return out;
+}
+
 Result<void> write_landmarks_json(const std::string& path, std::span<const glm::vec2> points) {
   return capture([&] {
     nlohmann::json j;

@@ -42,6 +42,13 @@ Result<void> save_face_model(const FaceModel& model, const std::string& path);
 std::vector<glm::vec2> project_landmarks(std::span<const glm::vec3> positions, std::span<const int> vertices,
                                          const glm::mat4& view_proj, int width, int height);
 
+// The landmark vertices for one view (the contour update of the paper's section 4.2): the 51 inner
+// landmarks as annotated; each jaw-line landmark takes the vertex of its candidate line that lies
+// furthest out on the projected outline, measured from the projected nose. `positions` are the
+// model's vertices (any deformation), `view_proj` maps them to clip space.
+std::array<int, 68> landmarks_for_view(const FaceModel& model, std::span<const glm::vec3> positions,
+                                       const glm::mat4& view_proj);
+
 // {"landmarks": [[x, y], ...]}
 Result<void> write_landmarks_json(const std::string& path, std::span<const glm::vec2> points);
 

@@ -1,0 +1,10 @@
+# The generated reference head (assets/reference_head). Geometry and face-model tests run on the CPU;
+# the dlib judge renders through the engine (label vulkan).
+if(PERSONA_SANITIZE_ONLY OR NOT TARGET persona_reference_head_assets)
+  return()
+endif()
+persona_add_test(reference_head_tests
+  SOURCES reference_head_test.cpp
+  LIBS persona::reference_head persona::asset nlohmann_json::nlohmann_json
+  LABELS cpu)
+add_dependencies(reference_head_tests persona_reference_head_assets)
