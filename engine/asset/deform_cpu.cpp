@@ -13,16 +13,6 @@ glm::vec3 safe_normalize(const glm::vec3& v) {
   return len2 > 0.0f ? v / std::sqrt(len2) : v;
 }
 
-void collect(const AvatarAsset& asset, int node, std::vector<MeshInstance>& out, std::size_t depth) {
-  if (node < 0 || static_cast<std::size_t>(node) >= asset.nodes.size() || depth > asset.nodes.size()) return;
-  const Node& n = asset.nodes[static_cast<std::size_t>(node)];
-  if (n.mesh >= 0 && static_cast<std::size_t>(n.mesh) < asset.meshes.size()) {
-    const bool skin_ok = n.skin >= 0 && static_cast<std::size_t>(n.skin) < asset.skins.size();
-    out.push_back(MeshInstance{node, n.mesh, skin_ok ? n.skin : -1});
-  }
-  for (int c : n.children) collect(asset, c, out, depth + 1);
-}
-
 const NodeTransform& local_of(const AvatarAsset& asset, const AvatarPose& pose, std::size_t i) {
   return i < pose.local.size() ? pose.local[i] : asset.nodes[i].transform;
 }
@@ -31,7 +21,21 @@ const NodeTransform& local_of(const AvatarAsset& asset, const AvatarPose& pose, 
 
 std::vector<MeshInstance> mesh_instances(const AvatarAsset& asset) {
   std::vector<MeshInstance> out;
-  for (int root : asset.scene_roots) collect(asset, root, out, 0);
+  const std::size_t n = asset.nodes.size();
+  // Depth-first, pre-order, children in order; an explicit stack so a deep chain cannot overflow.
+  std::vector<int> stack(asset.scene_roots.rbegin(), asset.scene_roots.rend());
+  std::size_t visits = 0;
+  while (!stack.empty() && visits++ <= n) {
+    const int i = stack.back();
+    stack.pop_back();
+    if (i < 0 || static_cast<std::size_t>(i) >= n) continue;
+    const Node& node = asset.nodes[static_cast<std::size_t>(i)];
+    if (node.mesh >= 0 && static_cast<std::size_t>(node.mesh) < asset.meshes.size()) {
+      const bool skin_ok = node.skin >= 0 && static_cast<std::size_t>(node.skin) < asset.skins.size();
+      out.push_back(MeshInstance{i, node.mesh, skin_ok ? node.skin : -1});
+    }
+    stack.insert(stack.end(), node.children.rbegin(), node.children.rend());
+  }
   return out;
 }
 

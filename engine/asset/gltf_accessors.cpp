@@ -12,7 +12,7 @@ namespace persona::gltf {
 namespace {
 
 // Accessors without a buffer view are zero-filled: cap them so a bogus count cannot exhaust memory.
-constexpr std::uint64_t kMaxElements = 1u << 26;
+constexpr std::uint64_t kMaxZeroFilled = std::uint64_t{1} << 24;  // components
 
 const char* type_name(int type) {
   switch (type) {
@@ -149,7 +149,9 @@ std::vector<double> read_raw(const Context& ctx, int index, int type, unsigned a
       for (int c = 0; c < nc; ++c) out[i * static_cast<std::uint64_t>(nc) + static_cast<std::uint64_t>(c)] = decode(e + c * ci.size, acc.componentType);
     }
   } else {
-    if (count > kMaxElements) ctx.error(what, "count " + std::to_string(count) + " too large for an accessor without bufferView");
+    if (count * static_cast<std::uint64_t>(nc) > kMaxZeroFilled) {
+      ctx.error(what, "count " + std::to_string(count) + " too large for an accessor without bufferView");
+    }
     out.assign(count * static_cast<std::uint64_t>(nc), 0.0);
   }
 

@@ -10,7 +10,9 @@
 namespace persona::gltf {
 namespace {
 
+// Decoded images are bounded (a small PNG can claim a huge size).
 constexpr int kMaxImageSide = 16384;
+constexpr std::int64_t kMaxImagePixels = std::int64_t{1} << 26;
 
 bool finite_all(const std::vector<double>& v) {
   for (double d : v) {
@@ -31,7 +33,8 @@ bool decode_image(tinygltf::Image* image, const int index, std::string* err, std
     if (warn) *warn += label + ": not a PNG/JPEG image persona can decode\n";
     return true;
   }
-  if (w <= 0 || h <= 0 || w > kMaxImageSide || h > kMaxImageSide) {
+  if (w <= 0 || h <= 0 || w > kMaxImageSide || h > kMaxImageSide ||
+      static_cast<std::int64_t>(w) * h > kMaxImagePixels) {
     if (warn) *warn += label + ": size " + std::to_string(w) + "x" + std::to_string(h) + " not supported\n";
     return true;
   }

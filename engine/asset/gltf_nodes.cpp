@@ -83,7 +83,7 @@ NodeTransform read_transform(Context& ctx, const tinygltf::Node& n, std::size_t 
   return t;
 }
 
-// Reports the cycle through `start`'s parent chain, if any.
+// Fails naming the first node cycle found (each node has at most one parent by now).
 void check_acyclic(Context& ctx) {
   const auto& nodes = ctx.asset.nodes;
   std::vector<int> state(nodes.size(), 0);  // 0 unvisited, 1 on the current chain, 2 known to reach a root
@@ -96,14 +96,14 @@ void check_acyclic(Context& ctx) {
       p = nodes[static_cast<std::size_t>(p)].parent;
     }
     if (p >= 0 && state[static_cast<std::size_t>(p)] == 1) {
-      // `p` is on the current chain: the part of the chain from p on is the cycle (child -> parent).
+      // `p` is on the current chain: the chain from p on is the cycle (child -> parent order).
+      // Print it parent -> child, starting at its lowest index.
+      std::vector<int> cyc(std::find(chain.begin(), chain.end(), p), chain.end());
+      std::reverse(cyc.begin(), cyc.end());
+      std::rotate(cyc.begin(), std::min_element(cyc.begin(), cyc.end()), cyc.end());
       std::string cycle;
-      auto it = std::find(chain.begin(), chain.end(), p);
-      for (auto c = chain.end(); c != it;) {
-        --c;
-        cycle += node_name(static_cast<std::size_t>(*c)) + " -> ";
-      }
-      cycle += node_name(static_cast<std::size_t>(chain.back()));
+      for (int c : cyc) cycle += node_name(static_cast<std::size_t>(c)) + " -> ";
+      cycle += node_name(static_cast<std::size_t>(cyc.front()));
       ctx.error("nodes", "node cycle (parent -> child): " + cycle);
     }
     for (int c : chain) state[static_cast<std::size_t>(c)] = 2;

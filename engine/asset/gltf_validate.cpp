@@ -53,12 +53,6 @@ class Checker {
         require(std::count(siblings.begin(), siblings.end(), static_cast<int>(i)) == 1, w,
                 "not listed exactly once among its parent's children");
       }
-      // A parent chain longer than the node count is a cycle.
-      int p = node.parent;
-      for (std::size_t steps = 0; p >= 0; ++steps) {
-        require(steps <= n, w, "node cycle through its parents");
-        p = a_.nodes[static_cast<std::size_t>(p)].parent;
-      }
       require(node.mesh == -1 || in_range(node.mesh, a_.meshes.size()), w, "mesh out of range");
       require(node.skin == -1 || in_range(node.skin, a_.skins.size()), w, "skin out of range");
       const NodeTransform& t = node.transform;
@@ -73,6 +67,20 @@ class Checker {
           }
         }
       }
+    }
+    // Acyclic: walk each parent chain once (state 1: on the current chain, 2: reaches a root).
+    std::vector<char> state(n, 0);
+    for (std::size_t i = 0; i < n; ++i) {
+      std::vector<std::size_t> chain;
+      int p = static_cast<int>(i);
+      while (p >= 0 && state[static_cast<std::size_t>(p)] == 0) {
+        state[static_cast<std::size_t>(p)] = 1;
+        chain.push_back(static_cast<std::size_t>(p));
+        p = a_.nodes[static_cast<std::size_t>(p)].parent;
+      }
+      require(p < 0 || state[static_cast<std::size_t>(p)] == 2, "nodes[" + std::to_string(i) + "]",
+              "node cycle through its parents");
+      for (std::size_t c : chain) state[c] = 2;
     }
     for (std::size_t r = 0; r < a_.scene_roots.size(); ++r) {
       const int root = a_.scene_roots[r];

@@ -245,6 +245,39 @@ TEST(GltfLoader, CorruptedGlbNeverCrashes) {
   EXPECT_EQ(loaded + failed, 300);
 }
 
+// Changing numbers in the JSON (indices, counts, offsets, strides, component types) must give
+// either a valid asset or an Error, never a crash or an out-of-bounds read (run under ASan).
+TEST(GltfLoader, MutatedJsonNumbersNeverCrash) {
+  auto text = test::to_gltf_json(test::make_test_avatar({.grid = 3, .skinned = true, .textured = false}));
+  ASSERT_TRUE(text.ok());
+  const std::string base = *text;
+  const std::size_t json_end = base.find("\"buffers\"");  // keep the base64 buffer intact
+  ASSERT_NE(json_end, std::string::npos);
+  std::vector<std::size_t> digits;
+  for (std::size_t i = 0; i < json_end; ++i) {
+    if (base[i] >= '0' && base[i] <= '9') digits.push_back(i);
+  }
+  ASSERT_FALSE(digits.empty());
+  std::uint32_t state = 777;
+  int failed = 0;
+  for (int iter = 0; iter < 400; ++iter) {
+    std::string t = base;
+    for (int k = 0; k < 1 + iter % 3; ++k) {
+      state = state * 1664525u + 1013904223u;
+      t[digits[state % digits.size()]] = static_cast<char>('0' + (state >> 20) % 10);
+    }
+    const std::span<const std::uint8_t> bytes(reinterpret_cast<const std::uint8_t*>(t.data()), t.size());
+    auto r = load_gltf_memory(bytes, ".", "mutated.gltf");
+    if (r.ok()) {
+      EXPECT_TRUE(check_invariants(**r).ok());
+    } else {
+      ++failed;
+      EXPECT_NE(r.error().code, ErrorCode::internal) << r.error().describe();
+    }
+  }
+  EXPECT_GT(failed, 0);  // the mutations do reach the validation
+}
+
 TEST(GltfLoader, MissingTextureIsAWarning) {
   auto text = test::to_gltf_json(test::make_test_avatar());
   ASSERT_TRUE(text.ok());
@@ -443,6 +476,35 @@ TEST(GltfLoader, SelfParentFails) {
   g.doc["nodes"] = json::array({json{{"children", {0}}}});
   const std::string msg = must_fail(g.write(fixtures::temp_dir()));
   EXPECT_NE(msg.find("cycle"), std::string::npos) << msg;
+}
+
+TEST(GltfLoader, LongerCycleIsNamed) {
+  Gltf g;
+  g.doc["nodes"] = json::array({json{{"children", {1}}}, json{{"children", {2}}}, json{{"children", {0}}}, json::object()});
+  const std::string msg = must_fail(g.write(fixtures::temp_dir()));
+  EXPECT_NE(msg.find("node cycle"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("nodes[0] -> nodes[1] -> nodes[2] -> nodes[0]"), std::string::npos) << msg;
+}
+
+TEST(GltfLoader, DeepNodeChainLoads) {
+  // 20000 nested nodes with the mesh at the bottom: nothing recurses per level.
+  Gltf g;
+  const int pos = g.floats(fixtures::triangle_positions(), "VEC3", 3);
+  g.single_mesh({{"attributes", {{"POSITION", pos}}}});
+  const int depth = 20000;
+  json nodes = json::array();
+  for (int i = 0; i < depth; ++i) {
+    json n = {{"translation", {0.0, 0.001, 0.0}}};
+    if (i + 1 < depth) n["children"] = {i + 1};
+    else n["mesh"] = 0;
+    nodes.push_back(n);
+  }
+  g.doc["nodes"] = nodes;
+  auto a = must_load(g.write(fixtures::temp_dir()));
+  ASSERT_TRUE(a);
+  const auto d = deform_cpu(*a, AvatarPose::rest(*a));
+  ASSERT_EQ(d.size(), 1u);
+  EXPECT_NEAR(d[0].model[3][1], 0.001f * depth, 1e-2f);
 }
 
 TEST(GltfLoader, NoSceneUsesAllRoots) {
