@@ -10,7 +10,7 @@
 namespace persona::gpu {
 namespace {
 
-constexpr std::uint32_t kBindings = 6;  // base, skin, deltas, statics, frame, out
+constexpr std::uint32_t kBindings = 6;  // base, deltas, skin, statics, frame (texel buffers), out
 
 struct Push {
   std::uint32_t groups_first;
@@ -35,7 +35,8 @@ DeformPass::DeformPass(const Context& ctx) : ctx_(ctx) {
   const auto& vk = ctx.vk();
   std::array<VkDescriptorSetLayoutBinding, kBindings> b{};
   for (std::uint32_t i = 0; i < kBindings; ++i)
-    b[i] = {i, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_COMPUTE_BIT, nullptr};
+    b[i] = {i, i + 1 < kBindings ? VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER : VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1,
+            VK_SHADER_STAGE_COMPUTE_BIT, nullptr};
   VkDescriptorSetLayoutCreateInfo li{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
   li.bindingCount = kBindings;
   li.pBindings = b.data();
@@ -73,17 +74,21 @@ DeformPass::~DeformPass() {
 }
 
 void DeformPass::write_set(const GpuAvatar& av) const {
-  const Buffer* buffers[kBindings] = {&av.base, &av.skin, &av.deltas, &av.statics, &av.frame, &av.output};
-  std::array<VkDescriptorBufferInfo, kBindings> infos{};
+  const VkBufferView views[kBindings - 1] = {av.base_view, av.deltas_view, av.skin_view, av.statics_view, av.frame_view};
+  VkDescriptorBufferInfo out{av.output.get(), 0, VK_WHOLE_SIZE};
   std::array<VkWriteDescriptorSet, kBindings> writes{};
   for (std::uint32_t i = 0; i < kBindings; ++i) {
-    infos[i] = {buffers[i]->get(), 0, VK_WHOLE_SIZE};
     writes[i] = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
     writes[i].dstSet = av.deform_set;
     writes[i].dstBinding = i;
     writes[i].descriptorCount = 1;
-    writes[i].descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
-    writes[i].pBufferInfo = &infos[i];
+    if (i + 1 < kBindings) {
+      writes[i].descriptorType = VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER;
+      writes[i].pTexelBufferView = &views[i];
+    } else {
+      writes[i].descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
+      writes[i].pBufferInfo = &out;
+    }
   }
   ctx_.vk().vkUpdateDescriptorSets(ctx_.device(), kBindings, writes.data(), 0, nullptr);
 }

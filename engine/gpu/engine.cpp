@@ -131,12 +131,13 @@ Result<AvatarId> Engine::add_avatar(std::shared_ptr<const AvatarAsset> asset) {
     const Context& ctx = *I.ctx;
     std::unique_ptr<GpuAvatar> av = upload_avatar(ctx, *I.allocator, std::move(asset));
     const PoolSizes ps = pool_sizes(*av->asset);
-    VkDescriptorPoolSize sizes[3] = {{VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, ps.storage},
+    VkDescriptorPoolSize sizes[4] = {{VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, ps.storage},
+                                     {VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER, ps.texel},
                                      {VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, ps.uniform},
                                      {VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, ps.samplers}};
     VkDescriptorPoolCreateInfo pi{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
     pi.maxSets = ps.sets;
-    pi.poolSizeCount = 3;
+    pi.poolSizeCount = 4;
     pi.pPoolSizes = sizes;
     vk_check(ctx.vk().vkCreateDescriptorPool(ctx.device(), &pi, nullptr, &av->pool), "vkCreateDescriptorPool");
     VkDescriptorSetLayout dl = I.deform->set_layout();
@@ -272,7 +273,7 @@ Result<std::vector<DeformedInstance>> Engine::deform_on_gpu(AvatarId id) {
       dp.positions.resize(L.vertex_count);
       dp.normals.resize(L.vertex_count);
       for (std::uint32_t v = 0; v < L.vertex_count; ++v) {
-        const float* f = out + 6 * (std::size_t{s.out_first} + v);
+        const float* f = out + (kOutputStride / sizeof(float)) * (std::size_t{s.out_first} + v);
         dp.positions[v] = {f[0], f[1], f[2]};
         dp.normals[v] = {f[3], f[4], f[5]};
       }

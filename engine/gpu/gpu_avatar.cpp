@@ -6,6 +6,7 @@
 #include <limits>
 
 #include "persona/core/log.h"
+#include "vk_check.h"
 
 namespace persona::gpu {
 namespace {
@@ -24,6 +25,8 @@ std::uint32_t to_u32(T v) {
 }  // namespace
 
 GpuAvatar::~GpuAvatar() {
+  for (VkBufferView v : {base_view, deltas_view, skin_view, statics_view, frame_view})
+    if (v) ctx->vk().vkDestroyBufferView(ctx->device(), v, nullptr);
   if (pool) ctx->vk().vkDestroyDescriptorPool(ctx->device(), pool, nullptr);
 }
 
@@ -43,7 +46,7 @@ std::unique_ptr<GpuAvatar> upload_avatar(const Context& ctx, Allocator& alloc, s
   if (av->instances.empty()) fail(ErrorCode::invalid_data, "the avatar's default scene has no mesh", asset.source);
 
   // Static per-primitive data, shared by every instance of a mesh.
-  std::vector<float> base, deltas;
+  std::vector<glm::vec4> base, deltas;
   std::vector<glm::uvec4> skin;
   std::vector<glm::vec2> uv;
   std::vector<std::uint32_t> indices;
@@ -51,12 +54,12 @@ std::unique_ptr<GpuAvatar> upload_avatar(const Context& ctx, Allocator& alloc, s
   for (std::size_t m = 0; m < asset.meshes.size(); ++m) {
     for (const Primitive& prim : asset.meshes[m].primitives) {
       PrimitiveLayout L;
-      L.base_first = to_u32(base.size() / 6);
+      L.base_first = to_u32(base.size() / 2);
       L.vertex_count = to_u32(prim.positions.size());
       for (std::size_t v = 0; v < prim.positions.size(); ++v) {
         const glm::vec3 p = prim.positions[v];
         const glm::vec3 n = v < prim.normals.size() ? prim.normals[v] : glm::vec3(0.0f, 0.0f, 1.0f);
-        base.insert(base.end(), {p.x, p.y, p.z, n.x, n.y, n.z});
+        base.insert(base.end(), {glm::vec4(p, 0.0f), glm::vec4(n, 0.0f)});
         uv.push_back(v < prim.uv0.size() ? prim.uv0[v] : glm::vec2(0.0f));
       }
       if (!prim.joints.empty()) {
@@ -75,7 +78,7 @@ std::unique_ptr<GpuAvatar> upload_avatar(const Context& ctx, Allocator& alloc, s
         auto put = [&](const std::vector<glm::vec3>& d) -> std::uint32_t {
           if (d.empty() || all_zero(d)) return kNone;
           std::uint32_t off = to_u32(deltas.size());
-          for (const glm::vec3& x : d) deltas.insert(deltas.end(), {x.x, x.y, x.z});
+          for (const glm::vec3& x : d) deltas.emplace_back(x, 0.0f);
           return off;
         };
         L.position_offset.push_back(put(t.positions));
@@ -120,7 +123,7 @@ std::unique_ptr<GpuAvatar> upload_avatar(const Context& ctx, Allocator& alloc, s
   av->active_first = segment_count;
   av->joints_first = segment_count + max_active;
   av->frame_capacity = av->joints_first + 4 * av->joint_total;
-  av->delta_bytes = deltas.size() * sizeof(float);
+  av->delta_bytes = deltas.size() * sizeof(glm::vec4);
 
   // Rest bounds in world space, for the orbit camera.
   glm::vec3 lo(std::numeric_limits<float>::max()), hi(-std::numeric_limits<float>::max());
@@ -136,22 +139,30 @@ std::unique_ptr<GpuAvatar> upload_avatar(const Context& ctx, Allocator& alloc, s
   av->bounds_max = hi;
 
   // Buffers. Device-local; lavapipe's only heap is host memory anyway.
-  const VkBufferUsageFlags storage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT;
+  const VkBufferUsageFlags texel = VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT;
   const VkPipelineStageFlags cs = VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT;
   const VkPipelineStageFlags vi = VK_PIPELINE_STAGE_VERTEX_INPUT_BIT;
   auto sz = [](std::size_t n, std::size_t elem) { return static_cast<VkDeviceSize>(std::max<std::size_t>(n * elem, 16)); };
+  if (std::max({base.size(), deltas.size(), skin.size(), statics.size(), std::size_t{av->frame_capacity}}) >
+      ctx.properties().limits.maxTexelBufferElements)
+    fail(ErrorCode::unsupported, "the avatar's morph data exceeds the device's texel-buffer size", asset.source);
   av->uploads = std::make_unique<Uploader>(ctx, alloc);
   Uploader& up = *av->uploads;
-  av->base = Buffer(ctx, alloc, sz(base.size(), 4), storage, MemoryUsage::device_local);
-  up.buffer(av->base, base.data(), base.size() * 4, cs, VK_ACCESS_SHADER_READ_BIT);
-  av->skin = Buffer(ctx, alloc, sz(skin.size(), 16), storage, MemoryUsage::device_local);
-  up.buffer(av->skin, skin.data(), skin.size() * 16, cs, VK_ACCESS_SHADER_READ_BIT);
-  av->deltas = Buffer(ctx, alloc, sz(deltas.size(), 4), storage, MemoryUsage::device_local);
-  up.buffer(av->deltas, deltas.data(), deltas.size() * 4, cs, VK_ACCESS_SHADER_READ_BIT);
-  av->statics = Buffer(ctx, alloc, sz(statics.size(), 16), storage, MemoryUsage::device_local);
-  up.buffer(av->statics, statics.data(), statics.size() * 16, cs, VK_ACCESS_SHADER_READ_BIT);
-  av->frame = Buffer(ctx, alloc, sz(av->frame_capacity, 16), storage, MemoryUsage::device_local);
-  av->output = Buffer(ctx, alloc, sz(av->output_vertices, 24),
+  auto texel_buffer = [&](Buffer& buf, VkBufferView& view, const void* data, std::size_t count, VkFormat format) {
+    buf = Buffer(ctx, alloc, sz(count, 16), texel, MemoryUsage::device_local);
+    if (data) up.buffer(buf, data, count * 16, cs, VK_ACCESS_SHADER_READ_BIT);
+    VkBufferViewCreateInfo vi_info{VK_STRUCTURE_TYPE_BUFFER_VIEW_CREATE_INFO};
+    vi_info.buffer = buf.get();
+    vi_info.format = format;
+    vi_info.range = VK_WHOLE_SIZE;
+    vk_check(ctx.vk().vkCreateBufferView(ctx.device(), &vi_info, nullptr, &view), "vkCreateBufferView");
+  };
+  texel_buffer(av->base, av->base_view, base.data(), base.size(), VK_FORMAT_R32G32B32A32_SFLOAT);
+  texel_buffer(av->deltas, av->deltas_view, deltas.data(), deltas.size(), VK_FORMAT_R32G32B32A32_SFLOAT);
+  texel_buffer(av->skin, av->skin_view, skin.data(), skin.size(), VK_FORMAT_R32G32B32A32_UINT);
+  texel_buffer(av->statics, av->statics_view, statics.data(), statics.size(), VK_FORMAT_R32G32B32A32_UINT);
+  texel_buffer(av->frame, av->frame_view, nullptr, av->frame_capacity, VK_FORMAT_R32G32B32A32_UINT);
+  av->output = Buffer(ctx, alloc, sz(av->output_vertices, kOutputStride),
                       VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_VERTEX_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT,
                       MemoryUsage::device_local);
   av->uv = Buffer(ctx, alloc, sz(uv.size(), 8), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT,

@@ -4,8 +4,8 @@
 //
 // Segments: one per primitive of each mesh instance (a mesh drawn by two nodes has two). Each has
 // its own range in the output buffer; instances of one mesh share base data and deltas.
-// Deltas: one storage buffer, target-major: for primitive p and target t, its positions (3 floats
-// per vertex) then, when the target has them, its normals. All-zero delta arrays are not stored.
+// Deltas: one texel buffer (RGBA32F), target-major: for primitive p and target t, its positions (one
+// texel per vertex) then, when the target has them, its normals. All-zero delta arrays are not stored.
 #include <cstdint>
 #include <map>
 #include <memory>
@@ -22,6 +22,7 @@ namespace persona::gpu {
 
 inline constexpr std::uint32_t kNone = 0xFFFFFFFFu;
 inline constexpr std::uint32_t kDeformGroupSize = 64;  // morph_skin.comp's local_size_x
+inline constexpr std::uint32_t kOutputStride = 32;     // bytes per output vertex (2 vec4)
 
 struct PrimitiveLayout {
   std::uint32_t base_first = 0;   // vertex index into the base/uv arrays
@@ -29,7 +30,7 @@ struct PrimitiveLayout {
   std::uint32_t skin_first = kNone;  // vertex index into the skin array
   std::uint32_t index_first = 0;
   std::uint32_t index_count = 0;
-  std::vector<std::uint32_t> position_offset;  // per target, in floats into the deltas; kNone: all zero
+  std::vector<std::uint32_t> position_offset;  // per target, in texels into the deltas; kNone: all zero
   std::vector<std::uint32_t> normal_offset;
 };
 
@@ -79,6 +80,8 @@ struct GpuAvatar {
   glm::vec3 bounds_min{0.0f}, bounds_max{0.0f};  // world space, rest pose
 
   Buffer base, skin, deltas, statics, frame, output, uv, indices, raster_frame;
+  VkBufferView base_view = VK_NULL_HANDLE, deltas_view = VK_NULL_HANDLE, skin_view = VK_NULL_HANDLE,
+               statics_view = VK_NULL_HANDLE, frame_view = VK_NULL_HANDLE;
   std::map<std::pair<int, bool>, Image> textures;  // (image, sRGB)
   std::vector<GpuMaterial> materials;  // asset materials, then the default one
   VkDescriptorPool pool = VK_NULL_HANDLE;  // owned; its sets go with it

@@ -57,7 +57,8 @@ PoolSizes pool_sizes(const AvatarAsset& asset) {
   PoolSizes p;
   const auto materials = static_cast<std::uint32_t>(asset.materials.size() + 1);
   p.sets = 2 + materials;          // deform, frame, one per material
-  p.storage = 6;
+  p.storage = 1;
+  p.texel = 5;
   p.uniform = 1 + materials;
   p.samplers = 3 * materials;
   return p;
@@ -125,7 +126,8 @@ VkPipeline RasterPass::pipeline(VkFormat color, VkFormat depth, bool double_side
   stages[1].module = frag_;
   stages[1].pName = "main";
 
-  VkVertexInputBindingDescription bindings[2] = {{0, 24, VK_VERTEX_INPUT_RATE_VERTEX}, {1, 8, VK_VERTEX_INPUT_RATE_VERTEX}};
+  VkVertexInputBindingDescription bindings[2] = {{0, kOutputStride, VK_VERTEX_INPUT_RATE_VERTEX},
+                                                 {1, 8, VK_VERTEX_INPUT_RATE_VERTEX}};
   VkVertexInputAttributeDescription attrs[3] = {{0, 0, VK_FORMAT_R32G32B32_SFLOAT, 0},
                                                 {1, 0, VK_FORMAT_R32G32B32_SFLOAT, 12},
                                                 {2, 1, VK_FORMAT_R32G32_SFLOAT, 0}};
@@ -356,7 +358,7 @@ void RasterPass::record(VkCommandBuffer cmd, const GpuAvatar& av, const FrameInp
       push.normal_matrix = glm::mat4(glm::inverseTranspose(glm::mat3(push.model)));
       vk.vkCmdPushConstants(cmd, layout_, VK_SHADER_STAGE_VERTEX_BIT, 0, sizeof push, &push);
       VkBuffer vbs[2] = {av.output.get(), av.uv.get()};
-      VkDeviceSize offs[2] = {VkDeviceSize{s.out_first} * 24, VkDeviceSize{L.base_first} * 8};
+      VkDeviceSize offs[2] = {VkDeviceSize{s.out_first} * kOutputStride, VkDeviceSize{L.base_first} * 8};
       vk.vkCmdBindVertexBuffers(cmd, 0, 2, vbs, offs);
       vk.vkCmdDrawIndexed(cmd, L.index_count, 1, L.index_first, 0, 0);
     }

@@ -43,7 +43,7 @@ class RasterPass {
 
 // How many descriptors of each kind an avatar's pool needs.
 struct PoolSizes {
-  std::uint32_t sets = 0, uniform = 0, storage = 0, samplers = 0;
+  std::uint32_t sets = 0, uniform = 0, storage = 0, texel = 0, samplers = 0;
 };
 PoolSizes pool_sizes(const AvatarAsset& asset);
 
