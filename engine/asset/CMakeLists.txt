@@ -14,5 +14,5 @@ add_library(persona_asset STATIC
   deform_cpu.cpp)
 add_library(persona::asset ALIAS persona_asset)
 target_include_directories(persona_asset PUBLIC ${PROJECT_SOURCE_DIR}/engine/include)
-target_link_libraries(persona_asset PUBLIC persona::core glm::glm PRIVATE TinyGLTF::TinyGLTF PkgConfig::STB)
+target_link_libraries(persona_asset PUBLIC persona::core glm::glm PRIVATE TinyGLTF::TinyGLTF PkgConfig::STB nlohmann_json::nlohmann_json)
 persona_target_defaults(persona_asset)

@@ -7,6 +7,8 @@
 #include <limits>
 #include <sstream>
 
+#include <nlohmann/json.hpp>
+
 #include "gltf_internal.h"
 #include "persona/core/log.h"
 
@@ -47,6 +49,18 @@ void check_glb(std::span<const std::uint8_t> b, const std::string& source) {
   }
 }
 
+// A required extension changes what the data means (e.g. Draco-compressed vertices): refuse it
+// before tinygltf reports a confusing consequence of it.
+void check_required_extensions(std::string_view json_text, const std::string& source) {
+  const auto doc = nlohmann::json::parse(json_text.begin(), json_text.end(), nullptr, false);
+  if (!doc.is_object() || !doc.contains("extensionsRequired") || !doc["extensionsRequired"].is_array()) return;
+  std::string names;
+  for (const auto& e : doc["extensionsRequired"]) {
+    if (e.is_string()) names += (names.empty() ? "" : ", ") + e.get<std::string>();
+  }
+  if (!names.empty()) fail(ErrorCode::unsupported, "requires glTF extensions persona does not support: " + names, source);
+}
+
 std::string trim(std::string s) {
   while (!s.empty() && (s.back() == '\n' || s.back() == '\r' || s.back() == ' ')) s.pop_back();
   return s;
@@ -67,6 +81,9 @@ std::shared_ptr<AvatarAsset> load(std::span<const std::uint8_t> bytes, const std
   if (bytes.size() > std::numeric_limits<unsigned int>::max()) fail(ErrorCode::unsupported, "input larger than 4 GiB", source);
   const bool glb = is_glb(bytes);
   if (glb) check_glb(bytes, source);
+  const auto* text = reinterpret_cast<const char*>(bytes.data());
+  check_required_extensions(glb ? std::string_view(text + 20, le32(bytes.data() + 12)) : std::string_view(text, bytes.size()),
+                            source);
 
   tinygltf::Model model;
   tinygltf::TinyGLTF parser;

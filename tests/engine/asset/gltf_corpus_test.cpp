@@ -80,6 +80,30 @@ TEST(Corpus, CoversEveryFile) {
   }
 }
 
+// Every glTF file the package ships (samples, generator cases, oddities): no crash, no internal
+// error, and a loaded asset keeps the invariants.
+TEST(Corpus, EveryPackagedFileLoadsOrFailsCleanly) {
+  if (!fs::exists(glTF2())) GTEST_SKIP() << "assimp-testmodels not installed";
+  int loaded = 0, failed = 0;
+  for (const auto& e : fs::recursive_directory_iterator(glTF2())) {
+    const auto ext = e.path().extension();
+    if (ext != ".gltf" && ext != ".glb") continue;
+    auto r = load_gltf(e.path());
+    if (r.ok()) {
+      ++loaded;
+      auto inv = check_invariants(**r);
+      EXPECT_TRUE(inv.ok()) << e.path() << ": " << inv.error().describe();
+    } else {
+      ++failed;
+      std::cout << "  error: " << r.error().describe() << "\n";
+      EXPECT_NE(r.error().code, ErrorCode::internal) << r.error().describe();
+      EXPECT_NE(r.error().describe().find(e.path().filename().string()), std::string::npos) << r.error().describe();
+    }
+  }
+  std::cout << "  " << loaded << " loaded, " << failed << " refused\n";
+  EXPECT_GT(loaded, 20);
+}
+
 std::string case_name(const ::testing::TestParamInfo<Case>& info) {
   std::string n;
   for (char ch : info.param.file) n += std::isalnum(static_cast<unsigned char>(ch)) ? ch : '_';

@@ -117,6 +117,15 @@ TEST(GltfLoader, BoxTexturedDecodesPng) {
   EXPECT_EQ(a->meshes[0].primitives[0].uv0.size(), a->meshes[0].primitives[0].positions.size());
 }
 
+TEST(GltfLoader, RequiredExtensionIsUnsupported) {
+  const fs::path p = model("draco/2CylinderEngine.gltf");
+  REQUIRE_FILE(p);
+  auto r = load_gltf(p);
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.error().code, ErrorCode::unsupported);
+  EXPECT_NE(r.error().describe().find("KHR_draco_mesh_compression"), std::string::npos) << r.error().describe();
+}
+
 TEST(GltfLoader, MissingFileIsNotFound) {
   auto r = load_gltf("/nonexistent/dir/avatar.glb");
   ASSERT_FALSE(r.ok());
