@@ -25,6 +25,11 @@ layout(set = 1, binding = 1) uniform sampler2D base_color_tex;
 layout(set = 1, binding = 2) uniform sampler2D metallic_roughness_tex;
 layout(set = 1, binding = 3) uniform sampler2D normal_tex;
 
+// Which textures the material has (bit 0 base colour, 1 metallic-roughness, 2 normal). A
+// specialisation constant, so pipelines without a texture do not pay for sampling it: lavapipe runs
+// both sides of a branch.
+layout(constant_id = 0) const uint kTextures = 7u;
+
 const float PI = 3.14159265358979;
 
 vec3 aces(vec3 x) {
@@ -48,15 +53,17 @@ vec3 perturbed_normal(vec3 n) {
 }
 
 void main() {
-  vec4 base = material.base_color * texture(base_color_tex, v_uv);
+  vec4 base = material.base_color;
+  if ((kTextures & 1u) != 0u) base *= texture(base_color_tex, v_uv);
   uint alpha_mode = uint(material.params.w + 0.5);
   if (alpha_mode == 1u && base.a < material.emissive_cutoff.a) discard;
 
   vec3 n = normalize(v_normal);
   if (!gl_FrontFacing) n = -n;  // only double-sided materials show back faces
-  if (material.flags.x != 0u) n = perturbed_normal(n);
+  if ((kTextures & 4u) != 0u) n = perturbed_normal(n);
 
-  vec4 mr = texture(metallic_roughness_tex, v_uv);
+  vec4 mr = vec4(1.0);
+  if ((kTextures & 2u) != 0u) mr = texture(metallic_roughness_tex, v_uv);
   float metallic = clamp(material.params.x * mr.b, 0.0, 1.0);
   float roughness = clamp(material.params.y * mr.g, 0.04, 1.0);
   float a = roughness * roughness;

@@ -95,13 +95,14 @@ int main(int argc, char** argv) {
   std::printf("avatar: %zu vertices, %zu triangles, %zu targets; %d iterations per row (medians)\n",
               asset->vertex_count(), triangles, asset->meshes[0].target_names.size(), iterations);
   std::printf("memcpy bandwidth (read + write): %.2f GB/s\n\n", bandwidth * 1e-9);
-  std::printf("| size | active targets | frame wall ms | fps | GPU compute ms | GPU raster ms | compute bound ms | compute / bound |\n");
+  std::printf("| size | active targets | frame wall ms (median / min) | fps (median) | GPU compute ms (median / min) | GPU raster ms (median / min) | compute bound ms | compute / bound (median / min) |\n");
   std::printf("|---|---|---|---|---|---|---|---|\n");
 
   struct Size {
     std::uint32_t w, h;
   };
-  for (Size size : {Size{512, 512}, Size{1280, 720}}) {
+  // 64x64 shows the per-vertex/per-triangle part of the raster cost (few pixels).
+  for (Size size : {Size{64, 64}, Size{512, 512}, Size{1280, 720}}) {
     for (int active : {8, 52}) {
       AvatarPose& pose = *(*engine)->pose(*id);
       std::fill(pose.weights[0].begin(), pose.weights[0].end(), 0.0f);
@@ -130,9 +131,11 @@ int main(int argc, char** argv) {
         raster.push_back((*engine)->last_timings().raster_ms);
       }
       const double bound_ms = pass_bytes(*asset, list) / bandwidth * 1e3;
-      const double c = median(compute);
-      std::printf("| %ux%u | %d | %.2f | %.1f | %.3f | %.2f | %.3f | %.2f |\n", size.w, size.h, active, median(wall),
-                  1000.0 / median(wall), c, median(raster), bound_ms, c / bound_ms);
+      const double c = median(compute), cmin = *std::min_element(compute.begin(), compute.end());
+      std::printf("| %ux%u | %d | %.2f / %.2f | %.1f | %.3f / %.3f | %.2f / %.2f | %.3f | %.2f / %.2f |\n", size.w, size.h,
+                  active, median(wall), *std::min_element(wall.begin(), wall.end()), 1000.0 / median(wall), c, cmin,
+                  median(raster), *std::min_element(raster.begin(), raster.end()), bound_ms, c / bound_ms,
+                  cmin / bound_ms);
     }
   }
   return 0;

@@ -112,8 +112,8 @@ RasterPass::~RasterPass() {
   vk.vkDestroyDescriptorSetLayout(ctx_.device(), frame_layout_, nullptr);
 }
 
-VkPipeline RasterPass::pipeline(VkFormat color, VkFormat depth, bool double_sided, bool blend) {
-  auto key = std::make_tuple(color, depth, double_sided, blend);
+VkPipeline RasterPass::pipeline(VkFormat color, VkFormat depth, bool double_sided, bool blend, std::uint32_t textures) {
+  auto key = std::make_tuple(color, depth, double_sided, blend, textures);
   if (auto it = pipelines_.find(key); it != pipelines_.end()) return it->second;
   const auto& vk = ctx_.vk();
 
@@ -125,6 +125,9 @@ VkPipeline RasterPass::pipeline(VkFormat color, VkFormat depth, bool double_side
   stages[1].stage = VK_SHADER_STAGE_FRAGMENT_BIT;
   stages[1].module = frag_;
   stages[1].pName = "main";
+  VkSpecializationMapEntry entry{0, 0, sizeof(std::uint32_t)};
+  VkSpecializationInfo spec{1, &entry, sizeof textures, &textures};
+  stages[1].pSpecializationInfo = &spec;
 
   VkVertexInputBindingDescription bindings[2] = {{0, kOutputStride, VK_VERTEX_INPUT_RATE_VERTEX},
                                                  {1, 8, VK_VERTEX_INPUT_RATE_VERTEX}};
@@ -249,6 +252,8 @@ void RasterPass::create_materials(const Context& ctx, Allocator& alloc, GpuAvata
     g.ubo = Buffer(ctx, alloc, sizeof u, VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT,
                    MemoryUsage::device_local);
     up.buffer(g.ubo, &u, sizeof u, VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT, VK_ACCESS_UNIFORM_READ_BIT);
+    g.textures = (valid_image(m.base_color_texture) ? 1u : 0u) | (valid_image(m.metallic_roughness_texture) ? 2u : 0u) |
+                 (has_normal ? 4u : 0u);
     const Image& base = texture(valid_image(m.base_color_texture) ? m.base_color_texture.image : -1, true);
     const Image& mr = texture(valid_image(m.metallic_roughness_texture) ? m.metallic_roughness_texture.image : -1, false);
     const Image& nrm = texture(has_normal ? m.normal_texture.image : -2, false);
@@ -346,7 +351,7 @@ void RasterPass::record(VkCommandBuffer cmd, const GpuAvatar& av, const FrameInp
       if ((m.alpha_mode == AlphaMode::blend) != (blended == 1)) continue;
       const PrimitiveLayout& L = av.layouts[static_cast<std::size_t>(s.mesh)][static_cast<std::size_t>(s.primitive)];
       if (L.index_count == 0) continue;
-      VkPipeline p = pipeline(target.color_format, target.depth_format, m.double_sided, blended == 1);
+      VkPipeline p = pipeline(target.color_format, target.depth_format, m.double_sided, blended == 1, m.textures);
       if (p != bound) {
         vk.vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, p);
         vk.vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, layout_, 0, 1, &av.raster_set, 0, nullptr);

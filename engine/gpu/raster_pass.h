@@ -29,7 +29,7 @@ class RasterPass {
               const Camera& camera);
 
  private:
-  VkPipeline pipeline(VkFormat color, VkFormat depth, bool double_sided, bool blend);
+  VkPipeline pipeline(VkFormat color, VkFormat depth, bool double_sided, bool blend, std::uint32_t textures);
 
   const Context& ctx_;
   VkDescriptorSetLayout frame_layout_ = VK_NULL_HANDLE;
@@ -38,7 +38,7 @@ class RasterPass {
   VkSampler sampler_ = VK_NULL_HANDLE;
   VkShaderModule vert_ = VK_NULL_HANDLE;
   VkShaderModule frag_ = VK_NULL_HANDLE;
-  std::map<std::tuple<VkFormat, VkFormat, bool, bool>, VkPipeline> pipelines_;
+  std::map<std::tuple<VkFormat, VkFormat, bool, bool, std::uint32_t>, VkPipeline> pipelines_;
 };
 
 // How many descriptors of each kind an avatar's pool needs.
