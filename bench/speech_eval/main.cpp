@@ -15,6 +15,7 @@
 
 #include <CLI/CLI.hpp>
 #include <sndfile.h>
+#include <time.h>
 
 #include "generator.h"
 #include "metrics.h"
@@ -32,10 +33,17 @@ namespace {
 struct Tally {
   PhoneScore score;
   double audio_s = 0.0;
-  double compute_s = 0.0;
+  double compute_s = 0.0;  // wall clock
+  double cpu_s = 0.0;      // process CPU time (the machine may be shared; decoding uses one thread)
   std::size_t utterances = 0;
   std::size_t failures = 0;
 };
+
+double cpu_seconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
 
 std::vector<std::string> split_list(const std::string& s) {
   std::vector<std::string> out;
@@ -89,9 +97,10 @@ bool write_truth(const std::string& path, const SynthUtterance& u) {
 std::string row(const std::string& mode, const std::string& cond, const Tally& t) {
   char buf[400];
   const double rtf = t.audio_s > 0 ? t.compute_s / t.audio_s : 0.0;
-  std::snprintf(buf, sizeof buf, "| %s | %s | %zu | %zu | %.1f%% | %.1f%% | %.1f ms | %.3f | %zu |", mode.c_str(),
+  const double cpu_rtf = t.audio_s > 0 ? t.cpu_s / t.audio_s : 0.0;
+  std::snprintf(buf, sizeof buf, "| %s | %s | %zu | %zu | %.1f%% | %.1f%% | %.1f ms | %.3f | %.3f | %zu |", mode.c_str(),
                 cond.c_str(), t.utterances, t.score.ref_phones, 100.0 * t.score.per(), 100.0 * t.score.boundary_share(),
-                1000.0 * t.score.mean_abs_error(), rtf, t.failures);
+                1000.0 * t.score.mean_abs_error(), rtf, cpu_rtf, t.failures);
   return buf;
 }
 
@@ -168,6 +177,7 @@ int main(int argc, char** argv) {
           std::vector<TimedPhone> hyp;
           bool ok = true;
           const auto t0 = std::chrono::steady_clock::now();
+          const double c0 = cpu_seconds();
           if (mode == "oracle") {
             hyp = u.phones;
           } else if (mode == "uniform") {
@@ -195,11 +205,13 @@ int main(int argc, char** argv) {
 #endif
           }
           const double dt = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+          const double dc = cpu_seconds() - c0;
           const PhoneScore s = score_phones(u.phones, hyp, tolerance_ms / 1000.0);
           for (Tally* t : {&tallies[{mode, cond}], &per_voice[{mode, cond, voice}]}) {
             t->score += s;
             t->audio_s += u.duration();
             t->compute_s += dt;
+            t->cpu_s += dc;
             ++t->utterances;
             if (!ok) ++t->failures;
           }
@@ -211,11 +223,11 @@ int main(int argc, char** argv) {
 
   std::ostringstream md;
   md << "| mode | condition | utterances | ref phones | PER | boundaries within " << tolerance_ms
-     << " ms | mean boundary error | x real time | failures |\n|---|---|---|---|---|---|---|---|---|\n";
+     << " ms | mean boundary error | x real time (wall) | x real time (CPU) | failures |\n|---|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& mode : mode_list)
     for (const auto& cond : cond_list) md << row(mode, cond, tallies[{mode, cond}]) << "\n";
   md << "\nPer voice:\n\n| mode | condition/voice | utterances | ref phones | PER | boundaries within " << tolerance_ms
-     << " ms | mean boundary error | x real time | failures |\n|---|---|---|---|---|---|---|---|---|\n";
+     << " ms | mean boundary error | x real time (wall) | x real time (CPU) | failures |\n|---|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& mode : mode_list)
     for (const auto& cond : cond_list)
       for (const auto& voice : voice_list) md << row(mode, cond + "/" + voice, per_voice[{mode, cond, voice}]) << "\n";
