@@ -170,6 +170,8 @@ void Context::create_own(const EngineConfig& config) {
                                 "); check the Vulkan driver install or VK_ICD_FILENAMES");
   vk_check(r, "vkCreateInstance");
   volkLoadInstanceOnly(instance_);
+  destroy_instance_ = vkDestroyInstance;
+  destroy_messenger_ = vkDestroyDebugUtilsMessengerEXT;
   if (debug_utils) {
     messenger_info.pNext = nullptr;
     vk_check(vkCreateDebugUtilsMessengerEXT(instance_, &messenger_info, nullptr, &messenger_), "vkCreateDebugUtilsMessengerEXT");
@@ -270,8 +272,8 @@ Context::~Context() {
     table_.vkDeviceWaitIdle(device_);
     table_.vkDestroyDevice(device_, nullptr);
   }
-  if (messenger_) vkDestroyDebugUtilsMessengerEXT(instance_, messenger_, nullptr);
-  if (instance_) vkDestroyInstance(instance_, nullptr);
+  if (messenger_ && destroy_messenger_) destroy_messenger_(instance_, messenger_, nullptr);
+  if (instance_ && destroy_instance_) destroy_instance_(instance_, nullptr);
 }
 
 const char* vk_result_name(VkResult r) {

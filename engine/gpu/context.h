@@ -58,6 +58,9 @@ class Context {
   std::uint32_t queue_family_ = 0;
   VkQueue queue_ = VK_NULL_HANDLE;
   VkDebugUtilsMessengerEXT messenger_ = VK_NULL_HANDLE;
+  // Teardown entry points of our own instance: volk's globals may meanwhile belong to another one.
+  PFN_vkDestroyDebugUtilsMessengerEXT destroy_messenger_ = nullptr;
+  PFN_vkDestroyInstance destroy_instance_ = nullptr;
   VolkDeviceTable table_{};
   VkPhysicalDeviceProperties properties_{};
   bool timestamps_ = false;
