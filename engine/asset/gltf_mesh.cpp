@@ -252,6 +252,22 @@ void load_meshes(Context& ctx) {
     }
     ctx.asset.meshes.push_back(std::move(mesh));
   }
+  // node.weights overrides its mesh's default weights; poses are per mesh, so it becomes the mesh's.
+  for (std::size_t n = 0; n < m.nodes.size(); ++n) {
+    const tinygltf::Node& node = m.nodes[n];
+    if (node.weights.empty() || node.mesh < 0 || static_cast<std::size_t>(node.mesh) >= ctx.asset.meshes.size()) continue;
+    Mesh& mesh = ctx.asset.meshes[static_cast<std::size_t>(node.mesh)];
+    const std::string w = "nodes[" + std::to_string(n) + "].weights";
+    if (node.weights.size() != mesh.default_weights.size()) {
+      ctx.warn(w, std::to_string(node.weights.size()) + " weights for " + std::to_string(mesh.default_weights.size()) +
+                      " targets; ignored");
+      continue;
+    }
+    for (std::size_t t = 0; t < node.weights.size(); ++t) {
+      if (!std::isfinite(node.weights[t])) ctx.error(w, "weight " + std::to_string(t) + " is not finite");
+      mesh.default_weights[t] = static_cast<float>(node.weights[t]);
+    }
+  }
 }
 
 }  // namespace persona::gltf

@@ -385,6 +385,20 @@ TEST(GltfLoader, SparseAccessorsExpandToDense) {
   EXPECT_EQ(a->meshes[0].default_weights, (std::vector<float>{0.25f}));
 }
 
+TEST(GltfLoader, NodeWeightsOverrideMeshWeights) {
+  auto text = test::to_gltf_json(test::make_test_avatar());
+  ASSERT_TRUE(text.ok());
+  json doc = json::parse(*text);
+  doc["meshes"][0]["weights"] = {0.1, 0.2, 0.3};
+  doc["nodes"][0]["weights"] = {1.0, 0.0, 0.5};
+  const fs::path dir = fixtures::temp_dir();
+  fixtures::write_file(dir / "avatar.gltf", doc.dump());
+  auto a = must_load(dir / "avatar.gltf");
+  ASSERT_TRUE(a);
+  EXPECT_EQ(a->meshes[0].default_weights, (std::vector<float>{1.0f, 0.0f, 0.5f}));
+  EXPECT_EQ(AvatarPose::rest(*a).weights[0], (std::vector<float>{1.0f, 0.0f, 0.5f}));
+}
+
 TEST(GltfLoader, SparseIndexOutOfRangeFails) {
   Gltf g;
   const int idx_view = g.view(std::vector<std::uint16_t>{7, 0});
