@@ -104,6 +104,11 @@ std::shared_ptr<AvatarAsset> load(std::span<const std::uint8_t> bytes, const std
   asset->source = source;
   gltf::Context ctx{model, *asset};
   for (const auto& l : lines(warn)) ctx.warn("parser", l);
+  if (!model.extensionsUsed.empty()) {
+    std::string names;
+    for (const auto& ext : model.extensionsUsed) names += (names.empty() ? "" : ", ") + ext;
+    ctx.warn("extensionsUsed", "ignored: " + names);
+  }
   gltf::load_nodes(ctx);
   gltf::load_meshes(ctx);
   gltf::load_skins(ctx);

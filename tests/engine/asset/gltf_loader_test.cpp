@@ -126,6 +126,14 @@ TEST(GltfLoader, RequiredExtensionIsUnsupported) {
   EXPECT_NE(r.error().describe().find("KHR_draco_mesh_compression"), std::string::npos) << r.error().describe();
 }
 
+TEST(GltfLoader, UsedExtensionsAreIgnoredWithAWarning) {
+  const fs::path p = model("textureTransform/TextureTransformTest.gltf");
+  REQUIRE_FILE(p);
+  auto a = must_load(p);
+  ASSERT_TRUE(a);
+  EXPECT_TRUE(has_warning(*a, "KHR_texture_transform"));
+}
+
 TEST(GltfLoader, MissingFileIsNotFound) {
   auto r = load_gltf("/nonexistent/dir/avatar.glb");
   ASSERT_FALSE(r.ok());
