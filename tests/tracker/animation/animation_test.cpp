@@ -4,6 +4,7 @@
 #include <utility>
 
 #include "persona/tracker/animation.h"
+#include "persona/tracker/box_solver.h"
 
 using namespace persona;
 using namespace persona::animation;
@@ -193,6 +194,25 @@ TEST(Animation, MatchesTheClosedFormRecursion) {
     EXPECT_NEAR(f.tongue_out, b[kTongueChannel], 1e-6);
     prev = b;
   }
+}
+
+TEST(Animation, AudioTermsComposeWithAnExtraQuadraticTerm) {
+  // A landmark-like term pulling jawOpen to 0.9 with weight w: the minimiser of
+  // 15 (b - m)^2 + 10 (b - p)^2 + w (b - 0.9)^2 is (15 m + 10 p + 0.9 w) / (25 + w) per channel.
+  ChannelVector target = ChannelVector::Constant(0.2), prev = ChannelVector::Constant(0.1);
+  const Eigen::Index n = 46, jaw = static_cast<Eigen::Index>(Unit::jawOpen);
+  Eigen::MatrixXd H = Eigen::MatrixXd::Zero(n, n);
+  Eigen::VectorXd g = Eigen::VectorXd::Zero(n);
+  const double w = 20.0;
+  H(jaw, jaw) += 2 * w;
+  g[jaw] += 2 * w * 0.9;
+  ASSERT_TRUE(add_audio_terms(target, prev, AnimationConfig{}, H, g).ok());
+  Eigen::VectorXd b = Eigen::VectorXd::Zero(n);
+  ASSERT_TRUE(solve_box_qp(H, g, b, Eigen::VectorXd::Zero(n), Eigen::VectorXd::Ones(n)).ok());
+  EXPECT_NEAR(b[jaw], (15 * 0.2 + 10 * 0.1 + 0.9 * w) / (25 + w), 1e-9);
+  EXPECT_NEAR(b[0], (15 * 0.2 + 10 * 0.1) / 25, 1e-9);
+  Eigen::MatrixXd wrong(3, 4);
+  EXPECT_FALSE(add_audio_terms(target, prev, AnimationConfig{}, wrong, g).ok());
 }
 
 TEST(Animation, RejectsBadInput) {

@@ -194,6 +194,16 @@ ChannelVector phoneme_target(const PhonemeMap& map, const PhoneWeights& p) {
   return out;
 }
 
+Result<void> add_audio_terms(const ChannelVector& target, const ChannelVector& prev, const AnimationConfig& config,
+                             Eigen::MatrixXd& H, Eigen::VectorXd& g) {
+  const Eigen::Index n = H.rows();
+  if (H.cols() != n || g.size() != n || n > static_cast<Eigen::Index>(kNumChannels))
+    return Error{ErrorCode::invalid_argument, "H must be square, g its size, at most 47 channels", "animation"};
+  H.diagonal().array() += 2.0 * (config.w_phoneme + config.w_smooth);
+  g += 2.0 * (config.w_phoneme * target.head(n) + config.w_smooth * prev.head(n));
+  return {};
+}
+
 Result<std::vector<FaceState>> animate(const Alignment& alignment, const PhonemeMap& map,
                                        const AnimationConfig& config, double duration_s) {
   if (!(config.fps > 0.0 && config.fps <= 1000.0))
@@ -211,16 +221,19 @@ Result<std::vector<FaceState>> animate(const Alignment& alignment, const Phoneme
   const auto frames = std::max<std::size_t>(1, static_cast<std::size_t>(std::ceil(duration_s * config.fps - 1e-9)));
 
   const auto n = static_cast<Eigen::Index>(kNumChannels);
-  // The energy's Hessian is (w_p + w_s) I: diagonal here, non-diagonal once the landmark term joins.
-  const Eigen::MatrixXd H = Eigen::MatrixXd::Identity(n, n) * (config.w_phoneme + config.w_smooth);
   const Eigen::VectorXd lo = Eigen::VectorXd::Zero(n), hi = Eigen::VectorXd::Ones(n);
-  Eigen::VectorXd prev = Eigen::VectorXd::Zero(n);  // the face starts at rest
+  ChannelVector prev = ChannelVector::Zero();  // the face starts at rest
+  Eigen::MatrixXd H(n, n);
+  Eigen::VectorXd g(n);
   std::vector<FaceState> out;
   out.reserve(frames);
   for (std::size_t k = 0; k < frames; ++k) {
     const double t = static_cast<double>(k) / config.fps;
     const ChannelVector target = phoneme_target(map, co->weights(t));
-    const Eigen::VectorXd g = config.w_phoneme * Eigen::VectorXd(target) + config.w_smooth * prev;
+    // Audio only, the Hessian is diagonal; the same solver takes the joint tracker's full one.
+    H.setZero();
+    g.setZero();
+    if (auto a = add_audio_terms(target, prev, config, H, g); !a) return a.error();
     Eigen::VectorXd b = prev;
     auto r = solve_box_qp(H, g, b, lo, hi);
     if (!r) return r.error();

@@ -81,6 +81,14 @@ class Coarticulator {
 // The phoneme term's target M p^t, each channel through its articulator's phone vector.
 ChannelVector phoneme_target(const PhonemeMap& map, const PhoneWeights& p);
 
+// The phoneme and smoothness terms of one frame's energy, w_p ||b - M p^t||^2 + w_s ||b - b^{t-1}||^2,
+// added to a quadratic model 0.5 b^T H b - g^T b (+ const): H += 2 (w_p + w_s) I, g += 2 (w_p target +
+// w_s prev), over the first H.rows() channels (46 units, or 47 with tongue_out). The joint tracker adds
+// its landmark term's Gauss-Newton model to the same H and g and calls solve_box_qp.
+// Errors: H not square, g of another size, more rows than channels.
+Result<void> add_audio_terms(const ChannelVector& target, const ChannelVector& prev, const AnimationConfig& config,
+                             Eigen::MatrixXd& H, Eigen::VectorXd& g);
+
 // One FaceState per output frame at time k / fps, k = 0 .. ceil(duration_s * fps) - 1 (at least one
 // frame). duration_s < 0: the alignment's end. The face starts at rest; has_pose is false.
 Result<std::vector<FaceState>> animate(const Alignment& alignment, const PhonemeMap& map,
