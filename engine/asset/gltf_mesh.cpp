@@ -250,6 +250,7 @@ void load_meshes(Context& ctx) {
       auto prim = read_primitive(ctx, gm.primitives[p], mesh, w + ".primitives[" + std::to_string(p) + "]");
       if (prim) mesh.primitives.push_back(std::move(*prim));
     }
+    if (mesh.primitives.empty()) ctx.warn(w, "has no drawable primitive");
     ctx.asset.meshes.push_back(std::move(mesh));
   }
   // node.weights overrides its mesh's default weights; poses are per mesh, so it becomes the mesh's.

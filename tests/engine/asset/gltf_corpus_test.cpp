@@ -27,6 +27,8 @@ const Case kCases[] = {
     {"SchemaFailures/sceneWrongType.gltf", false, ""},
     {"TestNoRootNode/NoScene.gltf", false, ""},
     {"TestNoRootNode/SceneWithoutNodes.gltf", false, ""},
+    // tinygltf replaces wrongly typed members by their defaults; the files then load sanely
+    // (badArray's mesh loses its primitives, with a warning).
     {"wrongTypes/badArray.gltf", false, ""},
     {"wrongTypes/badExtension.gltf", false, ""},
     {"wrongTypes/badNumber.gltf", false, ""},
