@@ -17,3 +17,20 @@ persona_add_test(engine_gpu_missing_device_tests
   SOURCES missing_device_test.cpp
   LIBS persona::engine
   LABELS cpu)
+
+# The CLI commands end to end (exit code 0 and a PNG written; exit codes of failures: command.h).
+if(TARGET persona)
+  set(_cli_dir ${CMAKE_CURRENT_BINARY_DIR}/cli-output)
+  add_test(NAME cli_render_writes_png
+    COMMAND ${CMAKE_COMMAND} -E env VK_ICD_FILENAMES=${PERSONA_LAVAPIPE_ICD}
+            $<TARGET_FILE:persona> render --size 96x64 --yaw 30 --weights target0=0.5,nosuchtarget=1
+            --out ${_cli_dir}/render.png)
+  add_test(NAME cli_render_png_exists COMMAND ${CMAKE_COMMAND} -E md5sum ${_cli_dir}/render.png)
+  set_tests_properties(cli_render_png_exists PROPERTIES DEPENDS cli_render_writes_png LABELS vulkan)
+  add_test(NAME cli_render_missing_avatar_fails
+    COMMAND $<TARGET_FILE:persona> render --avatar ${_cli_dir}/does-not-exist.glb --out ${_cli_dir}/x.png)
+  set_tests_properties(cli_render_missing_avatar_fails PROPERTIES WILL_FAIL TRUE LABELS cpu)
+  add_test(NAME cli_demo_writes_png
+    COMMAND ${CMAKE_COMMAND} -E env VK_ICD_FILENAMES=${PERSONA_LAVAPIPE_ICD} $<TARGET_FILE:persona> demo --out-dir ${_cli_dir}/demo)
+  set_tests_properties(cli_render_writes_png cli_demo_writes_png PROPERTIES LABELS vulkan)
+endif()

@@ -26,6 +26,69 @@ std::size_t covered_pixels(const RenderedImage& img) {
   return n;
 }
 
+float srgb_to_linear(std::uint8_t c) {
+  const float v = float(c) / 255.0f;
+  return v <= 0.04045f ? v / 12.92f : std::pow((v + 0.055f) / 1.055f, 2.4f);
+}
+
+float linear_to_srgb255(float v) {
+  return 255.0f * (v <= 0.0031308f ? v * 12.92f : 1.055f * std::pow(v, 1.0f / 2.4f) - 0.055f);
+}
+
+// Blend mixes in linear space with the material's alpha; mask discards below the cutoff and is
+// opaque above it.
+TEST_F(EngineTest, AlphaBlendAndMask) {
+  auto render = [&](AlphaMode mode, float alpha) {
+    auto asset = std::make_shared<AvatarAsset>(make_test_avatar({9, false, false}));
+    asset->materials[0].alpha_mode = mode;
+    asset->materials[0].base_color.a = alpha;
+    asset->materials[0].alpha_cutoff = 0.5f;
+    auto id = engine->add_avatar(asset);
+    EXPECT_TRUE(id.ok());
+    auto img = engine->render_offscreen(*id, {});
+    EXPECT_TRUE(img.ok());
+    return img.ok() ? *img : RenderedImage{};
+  };
+  const RenderedImage opaque = render(AlphaMode::opaque, 1.0f);
+  const RenderedImage blend = render(AlphaMode::blend, 0.4f);
+  const std::size_t centre = 4 * (128 * 256 + 128);
+  for (int c = 0; c < 3; ++c) {
+    const float expect = linear_to_srgb255(0.4f * srgb_to_linear(opaque.rgba8[centre + std::size_t(c)]) +
+                                           0.6f * srgb_to_linear(opaque.rgba8[std::size_t(c)]));
+    EXPECT_NEAR(float(blend.rgba8[centre + std::size_t(c)]), expect, 2.0f) << "channel " << c;
+  }
+  EXPECT_EQ(covered_pixels(render(AlphaMode::mask, 0.4f)), 0u);
+  EXPECT_EQ(render(AlphaMode::mask, 0.6f).rgba8, opaque.rgba8);
+}
+
+// A normal map that tilts every normal towards +u (+X on the grid) turns the surface towards the
+// key light, which sits to the camera's right: the centre gets brighter.
+TEST_F(EngineTest, NormalMapTiltsShading) {
+  auto render = [&](bool mapped) {
+    auto asset = std::make_shared<AvatarAsset>(make_test_avatar({9, false, false}));
+    if (mapped) {
+      Image n;
+      n.width = n.height = 1;
+      n.rgba8 = {218, 128, 218, 255};  // about (0.7, 0, 0.7)
+      asset->images.push_back(n);
+      asset->materials[0].normal_texture.image = int(asset->images.size()) - 1;
+    }
+    auto id = engine->add_avatar(asset);
+    EXPECT_TRUE(id.ok());
+    auto img = engine->render_offscreen(*id, {});
+    EXPECT_TRUE(img.ok());
+    return img.ok() ? *img : RenderedImage{};
+  };
+  const RenderedImage flat = render(false), tilted = render(true);
+  const std::size_t centre = 4 * (128 * 256 + 128);
+  int flat_sum = 0, tilted_sum = 0;
+  for (int c = 0; c < 3; ++c) {
+    flat_sum += flat.rgba8[centre + std::size_t(c)];
+    tilted_sum += tilted.rgba8[centre + std::size_t(c)];
+  }
+  EXPECT_GT(tilted_sum, flat_sum + 15) << "flat " << flat_sum << ", tilted " << tilted_sum;
+}
+
 TEST_F(EngineTest, OwnsItsDevice) {
   EXPECT_TRUE(engine->owns_device());
   EXPECT_FALSE(engine->device_name().empty());
