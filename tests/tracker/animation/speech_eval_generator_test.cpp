@@ -1,9 +1,11 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "generator.h"
 #include "metrics.h"
+#include "persona/tracker/animation.h"
 #include "persona/tracker/phoneme_map.h"
 
 using namespace persona;
@@ -68,4 +70,37 @@ TEST(SpeechEvalGenerator, NoiseHitsTheRequestedSnr) {
   auto again = clean;
   add_noise(again, 20.0, 42);
   EXPECT_EQ(again.samples, noisy.samples) << "deterministic for a seed";
+}
+
+// On flite's own phone timings (real durations, down to ~35 ms), every bilabial and labiodental
+// reaches most of its shape inside its interval at 30 fps, despite the smoothing term.
+TEST(SpeechEvalGenerator, ClosuresAreReachedOnSyntheticSpeechTimings) {
+  const auto map = animation::load_phoneme_map(std::string(PERSONA_ASSETS_DIR) + "/phoneme_map/phone_to_units.json").value();
+  const char* sentences[] = {"She packed two sandwiches and an apple for lunch.", "The baker sold fresh bread every morning at six.",
+                             "My sister plays the violin in the school band.", "Bright stars filled the sky over the desert.",
+                             "A small boat drifted down the wide river.", "He fixed the broken chair with glue and a clamp."};
+  std::size_t checked = 0;
+  for (const char* text : sentences) {
+    auto u = synthesize(text, "kal").value();
+    Alignment a;
+    a.phones = u.phones;
+    const auto frames = animation::animate(a, map, {}, u.duration()).value();
+    for (const auto& p : u.phones) {
+      const bool bilabial = p.phone == "P" || p.phone == "B" || p.phone == "M";
+      const bool labiodental = p.phone == "F" || p.phone == "V";
+      if (!bilabial && !labiodental) continue;
+      const std::size_t j = *animation::phone_column(p.phone);
+      const Unit key = bilabial ? Unit::chinLowerRaise : Unit::lipsLowerClose;
+      float best = 0, min_jaw = 1;
+      for (const auto& f : frames) {
+        if (f.time_s < p.start || f.time_s > p.end) continue;
+        best = std::max(best, f.unit(key));
+        min_jaw = std::min(min_jaw, f.unit(Unit::jawOpen));
+      }
+      EXPECT_GE(best, 0.55 * map.at(j, key)) << p.phone << " at " << p.start << " in '" << text << "'";
+      EXPECT_LE(min_jaw, 0.2f) << p.phone << " at " << p.start;
+      ++checked;
+    }
+  }
+  EXPECT_GE(checked, 12u);
 }
