@@ -25,9 +25,10 @@ layout(set = 1, binding = 1) uniform sampler2D base_color_tex;
 layout(set = 1, binding = 2) uniform sampler2D metallic_roughness_tex;
 layout(set = 1, binding = 3) uniform sampler2D normal_tex;
 
-// Which textures the material has (bit 0 base colour, 1 metallic-roughness, 2 normal). A
-// specialisation constant, so pipelines without a texture do not pay for sampling it: lavapipe runs
-// both sides of a branch.
+// What the material uses (bit 0 base colour texture, 1 metallic-roughness texture, 2 normal
+// texture, 3 alpha mask). A specialisation constant, so pipelines do not pay for what they do not
+// use (lavapipe runs both sides of a branch) and only masked materials contain a discard, which
+// would turn off early depth testing.
 layout(constant_id = 0) const uint kTextures = 7u;
 
 const float PI = 3.14159265358979;
@@ -56,7 +57,7 @@ void main() {
   vec4 base = material.base_color;
   if ((kTextures & 1u) != 0u) base *= texture(base_color_tex, v_uv);
   uint alpha_mode = uint(material.params.w + 0.5);
-  if (alpha_mode == 1u && base.a < material.emissive_cutoff.a) discard;
+  if ((kTextures & 8u) != 0u && base.a < material.emissive_cutoff.a) discard;
 
   vec3 n = normalize(v_normal);
   if (!gl_FrontFacing) n = -n;  // only double-sided materials show back faces

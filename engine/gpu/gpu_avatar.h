@@ -46,7 +46,7 @@ struct GpuMaterial {
   VkDescriptorSet set = VK_NULL_HANDLE;
   AlphaMode alpha_mode = AlphaMode::opaque;
   bool double_sided = false;
-  std::uint32_t textures = 0;  // pbr.frag's kTextures: bit 0 base colour, 1 metallic-roughness, 2 normal
+  std::uint32_t textures = 0;  // pbr.frag's kTextures: bit 0 base colour, 1 metallic-roughness, 2 normal, 3 mask
 };
 
 // What the CPU computes per frame: the deformation pass's frame buffer contents, and per instance

@@ -253,7 +253,7 @@ void RasterPass::create_materials(const Context& ctx, Allocator& alloc, GpuAvata
                    MemoryUsage::device_local);
     up.buffer(g.ubo, &u, sizeof u, VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT, VK_ACCESS_UNIFORM_READ_BIT);
     g.textures = (valid_image(m.base_color_texture) ? 1u : 0u) | (valid_image(m.metallic_roughness_texture) ? 2u : 0u) |
-                 (has_normal ? 4u : 0u);
+                 (has_normal ? 4u : 0u) | (m.alpha_mode == AlphaMode::mask ? 8u : 0u);
     const Image& base = texture(valid_image(m.base_color_texture) ? m.base_color_texture.image : -1, true);
     const Image& mr = texture(valid_image(m.metallic_roughness_texture) ? m.metallic_roughness_texture.image : -1, false);
     const Image& nrm = texture(has_normal ? m.normal_texture.image : -2, false);
