@@ -117,6 +117,7 @@ int main(int argc, char** argv) {
   std::string dump_dir;
   std::string report_path;
   double tolerance_ms = 20.0;
+  std::string level = "info";
   app.add_option("--sentences", sentences_path, "sentence list, one per line")->capture_default_str();
   app.add_option("--count", count, "use the first N sentences (0: all)");
   app.add_option("--voices", voices, "flite voices: kal, slt, rms")->capture_default_str();
@@ -126,7 +127,14 @@ int main(int argc, char** argv) {
   app.add_option("--tolerance-ms", tolerance_ms, "boundary tolerance")->capture_default_str();
   app.add_option("--dump", dump_dir, "also write each utterance as WAV + truth alignment JSON here");
   app.add_option("--report", report_path, "write the markdown table here too");
+  app.add_option("--log-level", level, "trace, debug, info, warn, error or off")->capture_default_str();
   CLI11_PARSE(app, argc, argv);
+  LogLevel l;
+  if (!parse_log_level(level, l)) {
+    log::error("unknown --log-level '{}'", level);
+    return 2;
+  }
+  set_log_level(l);
 
   auto sentences = read_sentences(sentences_path);
   if (!sentences) {
