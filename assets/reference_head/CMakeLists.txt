@@ -1,10 +1,10 @@
 # The reference head: a generator run at build time writes reference_head.glb (skinned, 52 ARKit
 # morph targets, albedo atlas) and face_model.bin (FORMAT.md); persona_reference_head loads the
 # face model for the tracker.
-add_library(persona_reference_head src/face_model.cpp)
+add_library(persona_reference_head src/face_model.cpp src/rendered_landmarks.cpp)
 add_library(persona::reference_head ALIAS persona_reference_head)
 target_include_directories(persona_reference_head PUBLIC include)
-target_link_libraries(persona_reference_head PUBLIC persona::core Eigen3::Eigen glm::glm
+target_link_libraries(persona_reference_head PUBLIC persona::core persona::asset Eigen3::Eigen glm::glm
                       PRIVATE nlohmann_json::nlohmann_json)
 persona_target_defaults(persona_reference_head)
 
@@ -27,4 +27,17 @@ if(NOT PERSONA_SANITIZE_ONLY)
     COMMENT "Generating the reference head and its face model"
     VERBATIM)
   add_custom_target(persona_reference_head_assets ALL DEPENDS "${PERSONA_REFERENCE_HEAD}" "${PERSONA_FACE_MODEL}")
+endif()
+
+# The contact sheet of every shape and unit (docs/reference_head.png): run on demand with
+#   cmake --build <build> --target reference_head_contact_sheet
+if(NOT PERSONA_SANITIZE_ONLY AND TARGET persona_engine)
+  add_executable(persona_reference_head_sheet tools/contact_sheet.cpp)
+  target_link_libraries(persona_reference_head_sheet PRIVATE persona::engine persona::core PkgConfig::STB glm::glm)
+  persona_target_defaults(persona_reference_head_sheet)
+  add_custom_target(reference_head_contact_sheet
+    COMMAND persona_reference_head_sheet "${PERSONA_REFERENCE_HEAD}" "${PROJECT_SOURCE_DIR}/docs/reference_head.png"
+    DEPENDS persona_reference_head_assets
+    COMMENT "Rendering the reference head's contact sheet into docs/reference_head.png"
+    VERBATIM)
 endif()

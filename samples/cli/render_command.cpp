@@ -8,6 +8,7 @@
 
 #include "command.h"
 #include "persona/core/log.h"
+#include "persona/assets/rendered_landmarks.h"
 #include "persona/engine/gltf_loader.h"
 #include "persona/engine/retarget.h"
 #include "render_support.h"
@@ -53,6 +54,16 @@ int render_to_png(const RenderRequest& r) {
     log::error("{}", w.error().describe());
     return kFailed;
   }
+  if (!r.landmarks_out.empty()) {
+    auto ann = read_landmark_annotation(r.avatar);
+    auto pts = ann ? rendered_landmarks(*ann, **asset, *(*engine)->pose(*id), image->view, image->projection,
+                                        int(image->width), int(image->height))
+                   : Result<std::vector<glm::vec2>>(ann.error());
+    if (!pts || !write_landmarks_json(r.landmarks_out, *pts)) {
+      log::error("--landmarks-out: {}", pts ? "cannot write " + r.landmarks_out : pts.error().describe());
+      return pts ? kFailed : exit_code_for(pts.error());
+    }
+  }
   log::info("render: {} ({}x{}, yaw {}, pitch {}) -> {}", r.avatar, r.view.width, r.view.height, r.view.yaw_deg,
             r.view.pitch_deg, r.out);
   return kOk;
@@ -68,6 +79,7 @@ struct RenderOptions {
   float yaw = 0.0f;
   float pitch = 0.0f;
   std::string out;
+  std::string landmarks_out;
 };
 
 // "name=value,name=value"
@@ -95,6 +107,7 @@ int run_render(const RenderOptions& o) {
   RenderRequest r;
   r.avatar = o.avatar.empty() ? default_avatar_path() : o.avatar;
   r.out = o.out;
+  r.landmarks_out = o.landmarks_out;
   unsigned w = 0, h = 0;
   char x = 0;
   std::istringstream size(o.size);
@@ -144,6 +157,8 @@ PERSONA_COMMAND(
       sub.add_option("--pitch", o->pitch, "orbit pitch in degrees (positive: from above)")->capture_default_str();
       sub.add_option("--size", o->size, "image size WxH")->capture_default_str();
       sub.add_option("--out", o->out, "output PNG")->required();
+      sub.add_option("--landmarks-out", o->landmarks_out,
+                     "also write the 68 projected landmarks, dlib order, in pixels: {\"landmarks\": [[x, y], ...]}");
       return [o] { return run_render(*o); };
     });
 

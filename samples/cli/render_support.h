@@ -16,6 +16,7 @@ struct RenderRequest {
   std::map<std::string, float> weights;  // target name -> weight
   RenderView view;
   std::string out;                       // .png
+  std::string landmarks_out;             // .json: the 68 projected landmarks (annotated avatars only)
 };
 
 // Returns a cli::ExitCode (command.h) and logs what went wrong.

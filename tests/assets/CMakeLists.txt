@@ -8,3 +8,12 @@ persona_add_test(reference_head_tests
   LIBS persona::reference_head persona::asset nlohmann_json::nlohmann_json
   LABELS cpu)
 add_dependencies(reference_head_tests persona_reference_head_assets)
+
+if(TARGET persona_engine)
+  persona_add_test(reference_head_dlib_tests
+    SOURCES reference_head_dlib_test.cpp
+    # dlib-1.pc lists BLAS/LAPACK by path (link options, placed before the objects): name them again.
+    LIBS persona::reference_head persona::engine PkgConfig::DLIB blas lapack
+    LABELS vulkan)
+  add_dependencies(reference_head_dlib_tests persona_reference_head_assets)
+endif()

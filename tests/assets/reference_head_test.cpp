@@ -287,6 +287,20 @@ TEST(FaceModel, RandomIdentitiesStayFreeOfSelfIntersection) {
   }
 }
 
+TEST(FaceModel, AvatarCarriesTheSameAnnotation) {
+  auto a = read_landmark_annotation(kHead);
+  ASSERT_TRUE(a.ok()) << a.error().describe();
+  EXPECT_EQ(a->mesh, 0);
+  EXPECT_EQ(a->primitive, 0);
+  EXPECT_EQ(a->landmarks, loaded().model.landmarks);
+  EXPECT_EQ(a->contour, loaded().model.contour);
+  // A glTF without one says so.
+  const std::string plain = std::string(PERSONA_ASSIMP_MODELS_DIR) + "/glTF2/glTF-Sample-Models/AnimatedMorphCube-glTF/AnimatedMorphCube.gltf";
+  if (std::ifstream(plain)) {
+    EXPECT_EQ(read_landmark_annotation(plain).error().code, ErrorCode::not_found);
+  }
+}
+
 TEST(FaceModel, LoaderRejectsBadFiles) {
   EXPECT_EQ(load_face_model("/nonexistent/face_model.bin").error().code, ErrorCode::not_found);
   std::ifstream in(kModel, std::ios::binary);

@@ -157,6 +157,13 @@ bool write_glb(const Head& h, const std::string& path, std::string& err) {
   tinygltf::Value::Object extras;
   extras["targetNames"] = tinygltf::Value(names);
   extras["landmarks68"] = tinygltf::Value(lmk);
+  tinygltf::Value::Array contour;
+  for (const auto& line : h.landmarks.contour) {
+    tinygltf::Value::Array l;
+    for (int v : line) l.emplace_back(v);
+    contour.emplace_back(l);
+  }
+  extras["contour17"] = tinygltf::Value(contour);
   mesh.extras = tinygltf::Value(extras);
   mesh.weights.assign(kNumArkit, 0.0);
   model.meshes.push_back(mesh);

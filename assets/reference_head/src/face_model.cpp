@@ -162,9 +162,10 @@ std::vector<glm::vec2> project_landmarks(std::span<const glm::vec3> positions, s
   return out;
 }
 
-std::array<int, 68> landmarks_for_view(const FaceModel& model, std::span<const glm::vec3> positions,
-                                       const glm::mat4& view_proj) {
-  std::array<int, 68> out = model.landmarks;
+std::array<int, 68> landmarks_for_view(const std::array<int, 68>& landmarks,
+                                       const std::array<std::vector<int>, 17>& contour,
+                                       std::span<const glm::vec3> positions, const glm::mat4& view_proj) {
+  std::array<int, 68> out = landmarks;
   auto proj = [&](int v) {
     glm::vec4 c = view_proj * glm::vec4(positions[std::size_t(v)], 1.0f);
     return glm::vec2(c.x / c.w, c.y / c.w);
@@ -173,16 +174,16 @@ std::array<int, 68> landmarks_for_view(const FaceModel& model, std::span<const g
   glm::vec2 centre(0.0f);
   int n = 0;
   for (int k = 27; k <= 35; ++k)
-    if (valid(model.landmarks[std::size_t(k)])) {
-      centre += proj(model.landmarks[std::size_t(k)]);
+    if (valid(landmarks[std::size_t(k)])) {
+      centre += proj(landmarks[std::size_t(k)]);
       ++n;
     }
   if (n == 0) return out;
   centre /= float(n);
   for (std::size_t k = 0; k < 17; ++k) {
-    const auto& line = model.contour[k];
-    if (!valid(model.landmarks[k])) continue;
-    glm::vec2 u = proj(model.landmarks[k]) - centre;
+    const auto& line = contour[k];
+    if (!valid(landmarks[k])) continue;
+    glm::vec2 u = proj(landmarks[k]) - centre;
     if (glm::dot(u, u) <= 0.0f) continue;
     u = glm::normalize(u);
     float best = -1e30f;
@@ -196,6 +197,42 @@ std::array<int, 68> landmarks_for_view(const FaceModel& model, std::span<const g
     }
   }
   return out;
+}
+
+Result<LandmarkAnnotation> read_landmark_annotation(const std::string& path) {
+  return capture([&] {
+    std::ifstream f(path, std::ios::binary);
+    if (!f) fail(ErrorCode::not_found, "cannot open avatar", path);
+    std::vector<char> data((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+    std::string json_text;
+    if (data.size() >= 20 && std::memcmp(data.data(), "glTF", 4) == 0) {
+      std::uint32_t len, type;
+      std::memcpy(&len, data.data() + 12, 4);
+      std::memcpy(&type, data.data() + 16, 4);
+      if (type != 0x4E4F534Au || len > data.size() - 20) bad(path, "malformed GLB header");
+      json_text.assign(data.data() + 20, len);
+    } else {
+      json_text.assign(data.begin(), data.end());
+    }
+    nlohmann::json j = nlohmann::json::parse(json_text, nullptr, false);
+    if (j.is_discarded()) bad(path, "glTF JSON does not parse");
+    LandmarkAnnotation a;
+    if (!j.contains("meshes") || !j["meshes"].is_array()) fail(ErrorCode::not_found, "no landmark annotation", path);
+    for (std::size_t m = 0; m < j["meshes"].size(); ++m) {
+      const auto& mesh = j["meshes"][m];
+      if (!mesh.contains("extras") || !mesh["extras"].contains("landmarks68")) continue;
+      try {
+        a.mesh = int(m);
+        a.landmarks = mesh["extras"]["landmarks68"].get<std::array<int, 68>>();
+        if (mesh["extras"].contains("contour17"))
+          a.contour = mesh["extras"]["contour17"].get<std::array<std::vector<int>, 17>>();
+      } catch (const nlohmann::json::exception& e) {
+        bad(path, std::string("bad landmark annotation: ") + e.what());
+      }
+      return a;
+    }
+    fail(ErrorCode::not_found, "no landmark annotation", path);
+  });
 }
 
 Result<void> write_landmarks_json(const std::string& path, std::span<const glm::vec2> points) {

@@ -42,12 +42,28 @@ Result<void> save_face_model(const FaceModel& model, const std::string& path);
 std::vector<glm::vec2> project_landmarks(std::span<const glm::vec3> positions, std::span<const int> vertices,
                                          const glm::mat4& view_proj, int width, int height);
 
+// The landmark annotation an avatar file carries (reference_head.glb: mesh.extras.landmarks68 and
+// mesh.extras.contour17, vertex indices into primitive 0 of mesh 0).
+struct LandmarkAnnotation {
+  int mesh = 0;
+  int primitive = 0;
+  std::array<int, 68> landmarks{};
+  std::array<std::vector<int>, 17> contour;
+};
+// Reads the annotation from a .glb or .gltf; ErrorCode::not_found when the file has none.
+Result<LandmarkAnnotation> read_landmark_annotation(const std::string& path);
+
 // The landmark vertices for one view (the contour update of the paper's section 4.2): the 51 inner
 // landmarks as annotated; each jaw-line landmark takes the vertex of its candidate line that lies
 // furthest out on the projected outline, measured from the projected nose. `positions` are the
 // model's vertices (any deformation), `view_proj` maps them to clip space.
-std::array<int, 68> landmarks_for_view(const FaceModel& model, std::span<const glm::vec3> positions,
-                                       const glm::mat4& view_proj);
+std::array<int, 68> landmarks_for_view(const std::array<int, 68>& landmarks,
+                                       const std::array<std::vector<int>, 17>& contour,
+                                       std::span<const glm::vec3> positions, const glm::mat4& view_proj);
+inline std::array<int, 68> landmarks_for_view(const FaceModel& model, std::span<const glm::vec3> positions,
+                                              const glm::mat4& view_proj) {
+  return landmarks_for_view(model.landmarks, model.contour, positions, view_proj);
+}
 
 // {"landmarks": [[x, y], ...]}
 Result<void> write_landmarks_json(const std::string& path, std::span<const glm::vec2> points);

@@ -1,0 +1,139 @@
+// The judge: dlib's HOG face detector and 68-point predictor (trained on photographs) on engine
+// renders of the reference head. Exactly one face per render; the predicted landmarks lie within a
+// mean of 6% (neutral frontal) or 10% (other views and expressions) of the outer-eye-corner distance
+// from the head's annotated landmarks projected with the render's own matrices (jaw line through the
+// contour update).
+#include <gtest/gtest.h>
+
+#include <dlib/image_processing.h>
+#include <dlib/image_processing/frontal_face_detector.h>
+
+#include <filesystem>
+
+#include "persona/assets/face_model.h"
+#include "persona/assets/rendered_landmarks.h"
+#include "persona/engine/deform.h"
+#include "persona/engine/engine.h"
+#include "persona/engine/gltf_loader.h"
+#include "persona/engine/retarget.h"
+
+namespace persona {
+namespace {
+
+const std::string kHead = std::string(PERSONA_ASSETS_BUILD_DIR) + "/reference_head.glb";
+
+struct Case {
+  const char* name;
+  float yaw, pitch;
+  std::map<std::string, float> weights;
+  double max_error;
+};
+
+struct Judge {
+  dlib::frontal_face_detector detector = dlib::get_frontal_face_detector();
+  dlib::shape_predictor predictor;
+  std::shared_ptr<AvatarAsset> asset;
+  LandmarkAnnotation annotation;
+  std::unique_ptr<Engine> engine;
+  AvatarId id = 0;
+  std::string skip;
+};
+
+Judge& judge() {
+  static Judge j = [] {
+    Judge x;
+    if (!std::filesystem::exists(PERSONA_DLIB_LANDMARK_MODEL)) {
+      x.skip = "dlib landmark model not installed: " + std::string(PERSONA_DLIB_LANDMARK_MODEL);
+      return x;
+    }
+    dlib::deserialize(PERSONA_DLIB_LANDMARK_MODEL) >> x.predictor;
+    auto a = load_gltf(kHead);
+    if (!a) throw std::runtime_error(a.error().describe());
+    x.asset = *a;
+    auto an = read_landmark_annotation(kHead);
+    if (!an) throw std::runtime_error(an.error().describe());
+    x.annotation = *an;
+    auto e = Engine::create();
+    if (!e) {
+      x.skip = "no Vulkan device: " + e.error().describe();
+      return x;
+    }
+    x.engine = std::move(*e);
+    auto id = x.engine->add_avatar(x.asset);
+    if (!id) throw std::runtime_error(id.error().describe());
+    x.id = *id;
+    return x;
+  }();
+  return j;
+}
+
+class ReferenceHeadDlib : public testing::TestWithParam<Case> {};
+
+TEST_P(ReferenceHeadDlib, DetectsOneFaceAndLandmarksMatch) {
+  Judge& j = judge();
+  if (!j.skip.empty()) GTEST_SKIP() << j.skip;
+  const Case& c = GetParam();
+  AvatarPose pose = AvatarPose::rest(*j.asset);
+  NamedWeights named(*j.asset);
+  EXPECT_TRUE(named.set(pose, c.weights).empty());
+  ASSERT_TRUE(j.engine->set_pose(j.id, pose).ok());
+  RenderView view;
+  view.width = 640;
+  view.height = 480;
+  view.yaw_deg = c.yaw;
+  view.pitch_deg = c.pitch;
+  view.clear_color = {0.45f, 0.5f, 0.55f, 1.0f};
+  auto image = j.engine->render_offscreen(j.id, view);
+  ASSERT_TRUE(image.ok()) << image.error().describe();
+  const std::string out = testing::TempDir() + "/reference_head_" + c.name + ".png";
+  ASSERT_TRUE(write_png(out, *image).ok());
+
+  dlib::array2d<dlib::rgb_pixel> img(long(image->height), long(image->width));
+  for (std::uint32_t y = 0; y < image->height; ++y)
+    for (std::uint32_t x = 0; x < image->width; ++x) {
+      const std::uint8_t* p = &image->rgba8[(std::size_t(y) * image->width + x) * 4];
+      img[long(y)][long(x)] = dlib::rgb_pixel(p[0], p[1], p[2]);
+    }
+  std::vector<dlib::rectangle> faces = j.detector(img);
+  ASSERT_EQ(faces.size(), 1u) << c.name << " (image: " << out << ")";
+  dlib::full_object_detection shape = j.predictor(img, faces[0]);
+  ASSERT_EQ(shape.num_parts(), 68u);
+
+  // Annotated landmarks, deformed on the CPU exactly as the GPU does, projected with the render's matrices.
+  auto pts_r = rendered_landmarks(j.annotation, *j.asset, pose, image->view, image->projection, int(image->width),
+                                  int(image->height));
+  ASSERT_TRUE(pts_r.ok()) << pts_r.error().describe();
+  const std::vector<glm::vec2>& pts = *pts_r;
+  const double iod = glm::length(pts[45] - pts[36]);
+  ASSERT_GT(iod, 40.0);
+  double sum = 0, worst = 0;
+  int worst_k = 0;
+  for (std::size_t k = 0; k < 68; ++k) {
+    // dlib's part (x, y) is a pixel index; its centre is at +0.5 in project_landmarks' convention.
+    glm::vec2 d(float(shape.part(unsigned(k)).x()) + 0.5f, float(shape.part(unsigned(k)).y()) + 0.5f);
+    double e = glm::length(d - pts[k]) / iod;
+    sum += e;
+    if (e > worst) {
+      worst = e;
+      worst_k = int(k);
+    }
+  }
+  const double mean = sum / 68.0;
+  RecordProperty("mean_error_iod", std::to_string(mean));
+  std::printf("%s: mean landmark error %.4f of the inter-ocular distance (%.1f px); worst %d at %.3f\n", c.name, mean,
+              iod, worst_k, worst);
+  EXPECT_LE(mean, c.max_error) << c.name << " (image: " << out << ")";
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Views, ReferenceHeadDlib,
+    testing::Values(Case{"neutral", 0, 0, {}, 0.06}, Case{"yaw_m30", -30, 0, {}, 0.10},
+                    Case{"yaw_p30", 30, 0, {}, 0.10}, Case{"pitch_m15", 0, -15, {}, 0.10},
+                    Case{"pitch_p15", 0, 15, {}, 0.10}, Case{"jaw_open_06", 0, 0, {{"jawOpen", 0.6f}}, 0.10},
+                    Case{"smile", 0, 0, {{"mouthSmileLeft", 1.0f}, {"mouthSmileRight", 1.0f}}, 0.10},
+                    Case{"blink", 0, 0, {{"eyeBlinkLeft", 1.0f}, {"eyeBlinkRight", 1.0f}}, 0.10},
+                    Case{"pucker", 0, 0, {{"mouthPucker", 1.0f}}, 0.10}),
+    [](const testing::TestParamInfo<Case>& i) { return std::string(i.param.name); });
+
+}  // namespace
+}  // namespace persona
