@@ -95,7 +95,7 @@ int main(int argc, char** argv) {
   std::printf("avatar: %zu vertices, %zu triangles, %zu targets; %d iterations per row (medians)\n",
               asset->vertex_count(), triangles, asset->meshes[0].target_names.size(), iterations);
   std::printf("memcpy bandwidth (read + write): %.2f GB/s\n\n", bandwidth * 1e-9);
-  std::printf("| size | active targets | frame wall ms (median / min) | fps (median) | GPU compute ms (median / min) | GPU raster ms (median / min) | compute bound ms | compute / bound (median / min) |\n");
+  std::printf("| size | active targets | frame wall ms (median / min) | fps (median) | compute pass ms (median / min) | raster timestamps ms (median / min) | compute bound ms | compute / bound (median / min) |\n");
   std::printf("|---|---|---|---|---|---|---|---|\n");
 
   struct Size {
@@ -127,8 +127,16 @@ int main(int argc, char** argv) {
         }
         if (i < 3) continue;  // warm-up: pipelines, first-touch of memory
         wall.push_back(ms);
-        compute.push_back((*engine)->last_timings().compute_ms);
         raster.push_back((*engine)->last_timings().raster_ms);
+      }
+      // The compute pass alone: wall clock over 20 back-to-back dispatches (engine.h says why).
+      for (int i = 0; i < iterations; ++i) {
+        auto c = (*engine)->measure_deform_ms(*id, 20);
+        if (!c) {
+          std::fprintf(stderr, "bench_engine: %s\n", c.error().describe().c_str());
+          return 1;
+        }
+        compute.push_back(*c);
       }
       const double bound_ms = pass_bytes(*asset, list) / bandwidth * 1e3;
       const double c = median(compute), cmin = *std::min_element(compute.begin(), compute.end());

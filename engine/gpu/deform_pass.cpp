@@ -93,8 +93,7 @@ void DeformPass::write_set(const GpuAvatar& av) const {
   ctx_.vk().vkUpdateDescriptorSets(ctx_.device(), kBindings, writes.data(), 0, nullptr);
 }
 
-void DeformPass::record(VkCommandBuffer cmd, const GpuAvatar& av, const FrameInputs& in) const {
-  const auto& vk = ctx_.vk();
+void DeformPass::upload(VkCommandBuffer cmd, const GpuAvatar& av, const FrameInputs& in) const {
   // Earlier frames: the dispatch read the frame buffer, the draws read the output.
   buffer_barrier(ctx_, cmd, av.frame.get(), VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, 0, VK_PIPELINE_STAGE_TRANSFER_BIT,
                  VK_ACCESS_TRANSFER_WRITE_BIT);
@@ -107,6 +106,10 @@ void DeformPass::record(VkCommandBuffer cmd, const GpuAvatar& av, const FrameInp
                  VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_READ_BIT);
   buffer_barrier(ctx_, cmd, av.output.get(), VK_PIPELINE_STAGE_VERTEX_INPUT_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT, 0,
                  VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT);
+}
+
+void DeformPass::dispatch(VkCommandBuffer cmd, const GpuAvatar& av) const {
+  const auto& vk = ctx_.vk();
 
   vk.vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipeline_);
   vk.vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, layout_, 0, 1, &av.deform_set, 0, nullptr);

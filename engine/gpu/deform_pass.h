@@ -17,9 +17,11 @@ class DeformPass {
   VkDescriptorSetLayout set_layout() const { return set_layout_; }
   // Writes the avatar's descriptor set (allocated by the caller from the avatar's pool).
   void write_set(const GpuAvatar& avatar) const;
-  // Uploads this frame's inputs and dispatches. Orders itself after earlier frames' reads of the
-  // output (vertex input) and of the frame buffer; the caller orders the output before drawing.
-  void record(VkCommandBuffer cmd, const GpuAvatar& avatar, const FrameInputs& in) const;
+  // Copies this frame's inputs into the avatar's frame buffer (inline in the command buffer), ordered
+  // after earlier frames' reads of it and of the output.
+  void upload(VkCommandBuffer cmd, const GpuAvatar& avatar, const FrameInputs& in) const;
+  // The one dispatch. The caller orders the output before drawing.
+  void dispatch(VkCommandBuffer cmd, const GpuAvatar& avatar) const;
 
  private:
   const Context& ctx_;

@@ -1,6 +1,8 @@
 // Engine: owns the context, the two passes and the avatars. record_frame() is a frame, top to bottom.
 #include "persona/engine/engine.h"
 
+#include <algorithm>
+#include <chrono>
 #include <cstdlib>
 #include <cstring>
 #include <map>
@@ -68,9 +70,11 @@ struct Engine::Impl {
     // 2. Static data still waiting for its first command buffer (host mode).
     if (av.uploads->pending()) av.uploads->record(cmd);
     if (timed) ctx->vk().vkCmdResetQueryPool(cmd, queries, 0, 3);
-    if (timed) ctx->vk().vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, queries, 0);
-    // 3. GPU deformation: one dispatch morphs and skins every vertex of the avatar.
-    deform->record(cmd, av, in);
+    // 3. GPU deformation: this frame's weights and joints in, then one dispatch morphs and skins
+    //    every vertex of the avatar (timed alone).
+    deform->upload(cmd, av, in);
+    if (timed) ctx->vk().vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, queries, 0);
+    deform->dispatch(cmd, av);
     if (timed) ctx->vk().vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, queries, 1);
     // 4. Its output becomes the draws' vertex positions and normals.
     buffer_barrier(*ctx, cmd, av.output.get(), VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT,
@@ -252,7 +256,8 @@ Result<std::vector<DeformedInstance>> Engine::deform_on_gpu(AvatarId id) {
     const FrameInputs in = build_frame_inputs(av);
     Buffer readback(*I.ctx, *I.allocator, av.output.size(), VK_BUFFER_USAGE_TRANSFER_DST_BIT, MemoryUsage::readback);
     I.immediate->run([&](VkCommandBuffer cmd) {
-      I.deform->record(cmd, av, in);
+      I.deform->upload(cmd, av, in);
+      I.deform->dispatch(cmd, av);
       buffer_barrier(*I.ctx, cmd, av.output.get(), VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT,
                      VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_READ_BIT);
       VkBufferCopy region{0, 0, av.output.size()};
@@ -280,6 +285,34 @@ Result<std::vector<DeformedInstance>> Engine::deform_on_gpu(AvatarId id) {
       result[static_cast<std::size_t>(s.instance)].primitives.push_back(std::move(dp));
     }
     return result;
+  });
+}
+
+Result<double> Engine::measure_deform_ms(AvatarId id, int dispatches) {
+  return capture([&]() -> double {
+    Impl& I = *impl_;
+    I.require_own_device("measure_deform_ms");
+    if (dispatches < 1) fail(ErrorCode::invalid_argument, "measure_deform_ms: dispatches must be >= 1");
+    GpuAvatar& av = I.avatar(id);
+    I.check_pose(av);
+    const FrameInputs in = build_frame_inputs(av);
+    auto run = [&](int n) {
+      const auto t0 = std::chrono::steady_clock::now();
+      I.immediate->run([&](VkCommandBuffer cmd) {
+        I.deform->upload(cmd, av, in);
+        for (int i = 0; i < n; ++i) {
+          if (i > 0)
+            buffer_barrier(*I.ctx, cmd, av.output.get(), VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT,
+                           VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT);
+          I.deform->dispatch(cmd, av);
+        }
+      });
+      return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    };
+    // The difference between n+1 dispatches and one removes the submission's fixed cost.
+    const double one = run(1);
+    const double many = run(dispatches + 1);
+    return std::max(0.0, (many - one) / dispatches);
   });
 }
 

@@ -60,6 +60,18 @@ TEST_F(ImageTest, SimpleSkinAtTwoPoses) {
   }
 }
 
+// Base-colour texture, sampler and UV orientation (the glTF logo reads the right way round).
+TEST_F(ImageTest, BoxTextured) {
+  auto asset = load_model("glTF2/BoxTextured-glTF/BoxTextured.gltf");
+  if (!asset) GTEST_SKIP() << "BoxTextured is missing (assimp-testmodels)";
+  auto id = engine->add_avatar(asset);
+  ASSERT_TRUE(id.ok()) << id.error().describe();
+  RenderView v;
+  v.yaw_deg = 30.0f;
+  v.pitch_deg = 25.0f;
+  expect_golden(*engine, *id, v, "box_textured");
+}
+
 TEST_F(ImageTest, TestAvatarKnownTargets) {
   auto id = engine->add_avatar(std::make_shared<AvatarAsset>(make_test_avatar({9, false, true})));
   ASSERT_TRUE(id.ok()) << id.error().describe();

@@ -100,9 +100,11 @@ struct ValidationCounts {
   std::uint32_t total() const { return warnings + errors; }
 };
 
-// GPU time of the last render_offscreen() from timestamps (negative when unsupported).
+// GPU time of the last render_offscreen() from timestamps (negative when unsupported). On lavapipe
+// timestamps are written when the rasteriser threads run, so compute_ms does not cover the dispatch
+// there (use measure_deform_ms) and raster_ms covers rasterisation, not vertex work.
 struct FrameTimings {
-  double compute_ms = -1.0;  // the deformation dispatch
+  double compute_ms = -1.0;  // the deformation dispatch alone (its inputs already uploaded)
   double raster_ms = -1.0;   // from the end of the dispatch to the end of drawing
 };
 
@@ -137,6 +139,12 @@ class Engine {
   // Own-device mode: runs only the deformation pass and reads its result back, in deform_cpu()'s
   // layout (for tests and tools).
   Result<std::vector<DeformedInstance>> deform_on_gpu(AvatarId id);
+
+  // Own-device mode, for benchmarks: uploads this frame's inputs once, then records `dispatches`
+  // deformation dispatches (ordered by barriers) in one submission and returns the wall-clock
+  // milliseconds per dispatch. Needed where timestamps do not bracket compute work (lavapipe
+  // takes them when its rasteriser runs).
+  Result<double> measure_deform_ms(AvatarId id, int dispatches);
 
   ValidationCounts validation_counts() const;
   FrameTimings last_timings() const;
