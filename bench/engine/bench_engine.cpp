@@ -43,14 +43,21 @@ double memcpy_bandwidth(int iterations) {
   return 2.0 * static_cast<double>(bytes) / (median(t) * 1e-3);
 }
 
-bool all_zero(const std::vector<glm::vec3>& v) {
-  return std::all_of(v.begin(), v.end(), [](const glm::vec3& d) { return d == glm::vec3(0.0f); });
-}
-
 // Bytes the deformation pass moves in the engine's layout (engine/gpu/gpu_avatar.h): base position
-// + normal read (2 x 16 B), each active non-zero delta array read (16 B per vertex; the engine stores
-// them densely), position + normal written (32 B), skin data read (32 B) when skinned.
+// + normal read (2 x 16 B per vertex), position + normal written (32 B), skin data (32 B) when
+// skinned, and for each active target the 64-vertex chunks whose deltas are not all zero (16 B per
+// vertex for positions, 16 B for normals).
 double pass_bytes(const persona::AvatarAsset& asset, const std::vector<int>& active) {
+  auto chunk_bytes = [](const std::vector<glm::vec3>& d) {
+    double bytes = 0.0;
+    for (std::size_t first = 0; first < d.size(); first += 64) {
+      const std::size_t end = std::min(d.size(), first + 64);
+      bool nonzero = false;
+      for (std::size_t v = first; v < end && !nonzero; ++v) nonzero = d[v] != glm::vec3(0.0f);
+      if (nonzero) bytes += 16.0 * static_cast<double>(end - first);
+    }
+    return bytes;
+  };
   double bytes = 0.0;
   for (const auto& mesh : asset.meshes)
     for (const auto& prim : mesh.primitives) {
@@ -59,8 +66,7 @@ double pass_bytes(const persona::AvatarAsset& asset, const std::vector<int>& act
       if (!prim.joints.empty()) bytes += n * 32.0;
       for (int t : active) {
         const auto& d = prim.targets[static_cast<std::size_t>(t)];
-        if (!d.positions.empty() && !all_zero(d.positions)) bytes += n * 16.0;
-        if (!d.normals.empty() && !all_zero(d.normals)) bytes += n * 16.0;
+        bytes += chunk_bytes(d.positions) + chunk_bytes(d.normals);
       }
     }
   return bytes;

@@ -11,10 +11,6 @@
 namespace persona::gpu {
 namespace {
 
-bool all_zero(const std::vector<glm::vec3>& v) {
-  return std::all_of(v.begin(), v.end(), [](const glm::vec3& d) { return d.x == 0.0f && d.y == 0.0f && d.z == 0.0f; });
-}
-
 template <class T>
 std::uint32_t to_u32(T v) {
   if (v > static_cast<T>(std::numeric_limits<std::uint32_t>::max() / 8))
@@ -74,12 +70,23 @@ std::unique_ptr<GpuAvatar> upload_avatar(const Context& ctx, Allocator& alloc, s
       L.index_first = to_u32(indices.size());
       L.index_count = to_u32(prim.indices.size());
       indices.insert(indices.end(), prim.indices.begin(), prim.indices.end());
+      const std::size_t nv = prim.positions.size();
       for (const MorphTargetDeltas& t : prim.targets) {
-        auto put = [&](const std::vector<glm::vec3>& d) -> std::uint32_t {
-          if (d.empty() || all_zero(d)) return kNone;
-          std::uint32_t off = to_u32(deltas.size());
-          for (const glm::vec3& x : d) deltas.emplace_back(x, 0.0f);
-          return off;
+        auto put = [&](const std::vector<glm::vec3>& d) {
+          std::vector<std::uint32_t> chunks;
+          for (std::size_t first = 0; first < nv; first += kDeformGroupSize) {
+            const std::size_t end = std::min(nv, first + kDeformGroupSize);
+            const bool zero = d.size() < end ||
+                   std::all_of(d.begin() + static_cast<std::ptrdiff_t>(first), d.begin() + static_cast<std::ptrdiff_t>(end),
+                               [](const glm::vec3& x) { return x.x == 0.0f && x.y == 0.0f && x.z == 0.0f; });
+            if (zero) {
+              chunks.push_back(kNone);
+              continue;
+            }
+            chunks.push_back(to_u32(deltas.size()));
+            for (std::size_t v = first; v < end; ++v) deltas.emplace_back(d[v], 0.0f);
+          }
+          return chunks;
         };
         L.position_offset.push_back(put(t.positions));
         L.normal_offset.push_back(put(t.normals));
@@ -97,7 +104,7 @@ std::unique_ptr<GpuAvatar> upload_avatar(const Context& ctx, Allocator& alloc, s
   // Segments and workgroups.
   std::vector<glm::uvec4> statics;
   std::vector<glm::uvec4> groups;
-  std::uint32_t max_active = 0;
+  std::uint32_t max_entries = 0;
   for (std::size_t i = 0; i < av->instances.size(); ++i) {
     const MeshInstance& inst = av->instances[i];
     const Mesh& mesh = asset.meshes[static_cast<std::size_t>(inst.mesh)];
@@ -108,9 +115,14 @@ std::unique_ptr<GpuAvatar> upload_avatar(const Context& ctx, Allocator& alloc, s
       const std::uint32_t seg = to_u32(av->segments.size());
       statics.push_back({L.base_first, s.out_first, L.vertex_count, skinned ? L.skin_first : 0u});
       statics.push_back({skinned ? av->skin_joint_first[static_cast<std::size_t>(inst.skin)] : 0u, skinned ? 1u : 0u, 0u, 0u});
-      for (std::uint32_t first = 0; first < L.vertex_count; first += kDeformGroupSize) groups.push_back({seg, first, 0u, 0u});
+      for (std::uint32_t first = 0; first < L.vertex_count; first += kDeformGroupSize) {
+        groups.push_back({seg, first, 0u, 0u});
+        av->groups.emplace_back(seg, first);
+        const std::size_t chunk = first / kDeformGroupSize;
+        for (std::size_t t = 0; t < L.position_offset.size(); ++t)
+          if (L.position_offset[t][chunk] != kNone || L.normal_offset[t][chunk] != kNone) ++max_entries;
+      }
       av->output_vertices += L.vertex_count;
-      max_active += to_u32(mesh.target_names.size());
       av->segments.push_back(s);
     }
   }
@@ -119,9 +131,8 @@ std::unique_ptr<GpuAvatar> upload_avatar(const Context& ctx, Allocator& alloc, s
   av->group_count = to_u32(groups.size());
   if (av->group_count > ctx.properties().limits.maxComputeWorkGroupCount[0])
     fail(ErrorCode::unsupported, "the avatar has more vertices than one dispatch covers", asset.source);
-  const std::uint32_t segment_count = to_u32(av->segments.size());
-  av->active_first = segment_count;
-  av->joints_first = segment_count + max_active;
+  av->active_first = av->group_count;
+  av->joints_first = av->group_count + max_entries;
   av->frame_capacity = av->joints_first + 4 * av->joint_total;
   av->delta_bytes = deltas.size() * sizeof(glm::vec4);
 
@@ -193,20 +204,22 @@ FrameInputs build_frame_inputs(const GpuAvatar& av) {
   for (std::size_t m = 0; m < asset.meshes.size(); ++m) active[m] = active_targets(av.pose, static_cast<int>(m));
 
   std::uint32_t next = av.active_first;
-  for (std::size_t i = 0; i < av.segments.size(); ++i) {
-    const Segment& seg = av.segments[i];
+  for (std::size_t g = 0; g < av.groups.size(); ++g) {
+    const Segment& seg = av.segments[av.groups[g].x];
+    const std::size_t chunk = av.groups[g].y / kDeformGroupSize;
     const PrimitiveLayout& L = av.layouts[static_cast<std::size_t>(seg.mesh)][static_cast<std::size_t>(seg.primitive)];
     const std::uint32_t first = next;
     for (int t : active[static_cast<std::size_t>(seg.mesh)]) {
       const auto ti = static_cast<std::size_t>(t);
       if (ti >= L.position_offset.size()) continue;
-      if (L.position_offset[ti] == kNone && L.normal_offset[ti] == kNone) continue;
+      const std::uint32_t po = L.position_offset[ti][chunk], no = L.normal_offset[ti][chunk];
+      if (po == kNone && no == kNone) continue;
       float w = av.pose.weights[static_cast<std::size_t>(seg.mesh)][ti];
-      glm::uvec4 e{L.position_offset[ti], L.normal_offset[ti], 0u, 0u};
+      glm::uvec4 e{po, no, 0u, 0u};
       std::memcpy(&e.z, &w, sizeof w);
       in.frame[next++] = e;
     }
-    in.frame[i] = {first, next - first, 0u, 0u};
+    in.frame[g] = {first, next - first, 0u, 0u};
   }
   in.active_total = next - av.active_first;
 

@@ -4,8 +4,10 @@
 //
 // Segments: one per primitive of each mesh instance (a mesh drawn by two nodes has two). Each has
 // its own range in the output buffer; instances of one mesh share base data and deltas.
-// Deltas: one texel buffer (RGBA32F), target-major: for primitive p and target t, its positions (one
-// texel per vertex) then, when the target has them, its normals. All-zero delta arrays are not stored.
+// Deltas: one texel buffer (RGBA32F), target-major and chunked: for primitive p, target t and each
+// run of 64 vertices (one workgroup's chunk) its position deltas (one texel per vertex) then its
+// normal deltas; chunks whose deltas are all zero are not stored. Face targets move small regions,
+// so most chunks of most targets are absent and the pass reads only what moves.
 #include <cstdint>
 #include <map>
 #include <memory>
@@ -30,8 +32,9 @@ struct PrimitiveLayout {
   std::uint32_t skin_first = kNone;  // vertex index into the skin array
   std::uint32_t index_first = 0;
   std::uint32_t index_count = 0;
-  std::vector<std::uint32_t> position_offset;  // per target, in texels into the deltas; kNone: all zero
-  std::vector<std::uint32_t> normal_offset;
+  // [target][chunk]: texel of the chunk's first vertex in the deltas; kNone: all zero (not stored)
+  std::vector<std::vector<std::uint32_t>> position_offset;
+  std::vector<std::vector<std::uint32_t>> normal_offset;
 };
 
 struct Segment {
@@ -73,6 +76,7 @@ struct GpuAvatar {
   std::uint32_t joint_total = 0;
   std::uint32_t output_vertices = 0;
   std::uint32_t group_count = 0;      // workgroups of the deformation dispatch
+  std::vector<glm::uvec2> groups;     // per workgroup: segment, first vertex in the segment
   std::uint32_t groups_first = 0;     // in statics (uvec4 units)
   std::uint32_t active_first = 0;     // in frame (uvec4 units)
   std::uint32_t joints_first = 0;     // in frame (uvec4 units)
