@@ -309,9 +309,10 @@ Result<double> Engine::measure_deform_ms(AvatarId id, int dispatches) {
       });
       return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     };
-    // The difference between n+1 dispatches and one removes the submission's fixed cost.
-    const double one = run(1);
-    const double many = run(dispatches + 1);
+    // The difference between n+1 dispatches and one removes the submission's fixed cost; the
+    // fastest of three of each resists other processes on the machine.
+    const double one = std::min({run(1), run(1), run(1)});
+    const double many = std::min({run(dispatches + 1), run(dispatches + 1), run(dispatches + 1)});
     return std::max(0.0, (many - one) / dispatches);
   });
 }

@@ -142,7 +142,7 @@ class Engine {
 
   // Own-device mode, for benchmarks: uploads this frame's inputs once, then records `dispatches`
   // deformation dispatches (ordered by barriers) in one submission and returns the wall-clock
-  // milliseconds per dispatch. Needed where timestamps do not bracket compute work (lavapipe
+  // milliseconds per dispatch (the fastest of three such submissions, less the cost of one dispatch). Needed where timestamps do not bracket compute work (lavapipe
   // takes them when its rasteriser runs).
   Result<double> measure_deform_ms(AvatarId id, int dispatches);
 
