@@ -206,8 +206,13 @@ TEST_F(EngineTest, ReportsGpuTimings) {
   ASSERT_TRUE(id.ok());
   ASSERT_TRUE(engine->render_offscreen(*id, {}).ok());
   const FrameTimings t = engine->last_timings();
-  EXPECT_GT(t.compute_ms, 0.0);
+  EXPECT_GE(t.compute_ms, 0.0);  // lavapipe writes both compute timestamps when its rasteriser runs
   EXPECT_GT(t.raster_ms, 0.0);
+  auto ms = engine->measure_deform_ms(*id, 5);
+  ASSERT_TRUE(ms.ok()) << ms.error().describe();
+  EXPECT_GE(*ms, 0.0);
+  EXPECT_LT(*ms, 1000.0);
+  EXPECT_FALSE(engine->measure_deform_ms(*id, 0).ok());
 }
 
 }  // namespace
