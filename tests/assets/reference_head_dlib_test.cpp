@@ -9,6 +9,7 @@
 #include <dlib/image_processing/frontal_face_detector.h>
 
 #include <filesystem>
+#include <random>
 
 #include "persona/assets/face_model.h"
 #include "persona/assets/rendered_landmarks.h"
@@ -123,6 +124,42 @@ TEST_P(ReferenceHeadDlib, DetectsOneFaceAndLandmarksMatch) {
   std::printf("%s: mean landmark error %.4f of the inter-ocular distance (%.1f px); worst %d at %.3f\n", c.name, mean,
               iod, worst_k, worst);
   EXPECT_LE(mean, c.max_error) << c.name << " (image: " << out << ")";
+}
+
+// Random identities from the face model's variances (applied to the avatar's skin): still one face.
+TEST(ReferenceHeadDlibIdentity, RandomIdentitiesAreStillFaces) {
+  Judge& j = judge();
+  if (!j.skip.empty()) GTEST_SKIP() << j.skip;
+  auto model = load_face_model(std::string(PERSONA_ASSETS_BUILD_DIR) + "/face_model.bin");
+  ASSERT_TRUE(model.ok()) << model.error().describe();
+  std::mt19937 rng(7);
+  std::normal_distribution<float> n01;
+  for (int trial = 0; trial < 3; ++trial) {
+    Eigen::VectorXf alpha(model->identity.cols());
+    for (Eigen::Index k = 0; k < alpha.size(); ++k) alpha[k] = n01(rng) * std::sqrt(model->identity_variance[k]);
+    Eigen::VectorXf shape = model->identity * alpha;
+    auto asset = std::make_shared<AvatarAsset>(*j.asset);
+    auto& skin = asset->meshes[0].primitives[0];
+    ASSERT_EQ(std::size_t(shape.size()), 3 * skin.positions.size());
+    for (std::size_t v = 0; v < skin.positions.size(); ++v)
+      skin.positions[v] += glm::vec3(shape[Eigen::Index(3 * v)], shape[Eigen::Index(3 * v + 1)], shape[Eigen::Index(3 * v + 2)]);
+    auto id = j.engine->add_avatar(asset);
+    ASSERT_TRUE(id.ok()) << id.error().describe();
+    RenderView view;
+    view.width = 640;
+    view.height = 480;
+    view.clear_color = {0.45f, 0.5f, 0.55f, 1.0f};
+    auto image = j.engine->render_offscreen(*id, view);
+    ASSERT_TRUE(image.ok()) << image.error().describe();
+    dlib::array2d<dlib::rgb_pixel> img(long(image->height), long(image->width));
+    for (std::uint32_t y = 0; y < image->height; ++y)
+      for (std::uint32_t x = 0; x < image->width; ++x) {
+        const std::uint8_t* p = &image->rgba8[(std::size_t(y) * image->width + x) * 4];
+        img[long(y)][long(x)] = dlib::rgb_pixel(p[0], p[1], p[2]);
+      }
+    EXPECT_EQ(j.detector(img).size(), 1u) << "identity trial " << trial;
+    j.engine->remove_avatar(*id);
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(

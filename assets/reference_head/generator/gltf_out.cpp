@@ -66,6 +66,18 @@ void png_sink(void* ctx, void* data, int size) {
   out->insert(out->end(), p, p + size);
 }
 
+bool turns_surfaces(Arkit a) {
+  switch (a) {
+    case Arkit::eyeBlinkLeft: case Arkit::eyeBlinkRight: case Arkit::jawOpen:
+    case Arkit::eyeLookDownLeft: case Arkit::eyeLookDownRight: case Arkit::eyeLookUpLeft: case Arkit::eyeLookUpRight:
+    case Arkit::eyeLookInLeft: case Arkit::eyeLookInRight: case Arkit::eyeLookOutLeft: case Arkit::eyeLookOutRight:
+    case Arkit::mouthPucker: case Arkit::mouthSmileLeft: case Arkit::mouthSmileRight: case Arkit::tongueOut:
+      return true;
+    default:
+      return false;
+  }
+}
+
 }  // namespace
 
 bool write_glb(const Head& h, const std::string& path, std::string& err) {
@@ -143,9 +155,25 @@ bool write_glb(const Head& h, const std::string& path, std::string& err) {
     }
     int bi = w.view(m.tri.data(), m.tri.size() * 4, TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER);
     prim.indices = w.accessor(bi, TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT, TINYGLTF_TYPE_SCALAR, m.tri.size());
+    const std::vector<glm::vec3> rest_n = compute_normals(m);
     for (std::size_t t = 0; t < kNumArkit; ++t) {
       std::map<std::string, int> target;
       target["POSITION"] = w.vec3s(m.targets[t], kMetres, true);
+      // Normal deltas where a shape turns surfaces a lot (closing lids, the jaw, gazing eyeballs);
+      // the others keep the rest normals, which is how most exported avatars ship.
+      if (turns_surfaces(Arkit(t))) {
+        Mesh moved = m;
+        float biggest = 0;
+        for (std::size_t v = 0; v < m.pos.size(); ++v) {
+          moved.pos[v] += m.targets[t][v];
+          biggest = std::max(biggest, glm::length(m.targets[t][v]));
+        }
+        if (biggest > 0) {
+          std::vector<glm::vec3> dn = compute_normals(moved);
+          for (std::size_t v = 0; v < dn.size(); ++v) dn[v] -= rest_n[v];
+          target["NORMAL"] = w.vec3s(dn, 1.0f, false);
+        }
+      }
       prim.targets.push_back(target);
     }
     mesh.primitives.push_back(prim);

@@ -105,6 +105,8 @@ void paint_texture(Head& h) {
         float fi = u * float(info.cols - 1), fj = (1.0f - v / 0.75f) * float(info.rows - 1);
         glm::vec3 p = grid(fi, fj, [&](int i, int j) { return info.param[info.node(i, j, true)]; });
         float occl = grid(fi, fj, [&](int i, int j) { return ao[j * info.cols + i]; });
+        // The lids are deep only because they wrap the eyeball; closed they must not read as a hole.
+        if (std::abs(p.y - kEyeY) < 12.0f && std::abs(std::abs(p.x) - kEyeX) < 17.0f) occl = std::max(occl, 0.92f);
         float ax = std::abs(p.x);
         bool front = p.z > 20.0f;
         c = skin_c * (0.97f + 0.06f * hash(px, py));
@@ -134,16 +136,17 @@ void paint_texture(Head& h) {
         }
         float shade = 1.0f;
         if (front) {
-          shade -= 0.22f * gauss(ax, p.y, kEyeX, kEyeY + 5.0f, 13.0f, 6.0f);
+          shade -= 0.14f * gauss(ax, p.y, kEyeX, kEyeY + 5.0f, 13.0f, 6.0f);
           shade -= 0.12f * gauss(ax, p.y, kEyeX + 2.0f, kEyeY - 7.0f, 11.0f, 3.5f);
           shade -= 0.10f * gauss(ax, p.y, 18.0f, -45.0f, 5.0f, 10.0f);   // nasolabial folds
           shade -= 0.15f * gauss(ax, p.y, 0.0f, -75.0f, 14.0f, 3.0f);    // under the lower lip
         }
-        if (p.z > -15.0f && ax < 60.0f) {
-          // The neck lies in the jaw's shadow: this edge is the jaw line a detector traces.
+        if (p.z > -40.0f && ax < 70.0f) {
+          // The neck lies in the jaw's shadow: this edge is the jaw line a detector traces. It fades
+          // towards the back so that the shadow has no edge of its own on the side of the neck.
           float d = mandible_y(ax) - p.y;
           float s = smoothstep(-0.5f, 2.5f, d) * (1.0f - 0.45f * smoothstep(8.0f, 45.0f, d));
-          shade -= 0.42f * s * (1.0f - smoothstep(48.0f, 60.0f, ax));
+          shade -= 0.42f * s * (1.0f - smoothstep(48.0f, 68.0f, ax)) * smoothstep(-35.0f, 15.0f, p.z);
         }
         // Lips and the mouth line.
         float lip = 0, mline = 0;
