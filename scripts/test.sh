@@ -11,5 +11,5 @@ ctest --test-dir "$root/build" --output-on-failure --parallel "$jobs" --timeout 
 echo "persona: sanitizer build (ASan + UBSan) of the tests labelled 'sanitize'"
 cmake -S "$root" -B "$root/build-sanitize" -G Ninja -DCMAKE_BUILD_TYPE=Debug \
   -DPERSONA_WERROR=ON -DPERSONA_SANITIZE=ON -DPERSONA_SANITIZE_ONLY=ON
-cmake --build "$root/build-sanitize" --parallel "$jobs"
+cmake --build "$root/build-sanitize" --parallel "$jobs" --target persona_sanitize_tests
 ctest --test-dir "$root/build-sanitize" --output-on-failure --parallel "$jobs" -L sanitize --timeout 900

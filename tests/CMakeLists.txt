@@ -9,6 +9,9 @@ set(PERSONA_TEST_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}")
 set(PERSONA_SHARED_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/data")
 set(PERSONA_LAVAPIPE_ICD "/usr/share/vulkan/icd.d/lvp_icd.x86_64.json")
 
+# The sanitizer build (scripts/test.sh) builds only this target: the tests labelled 'sanitize'.
+add_custom_target(persona_sanitize_tests)
+
 # persona_add_test(<name> SOURCES ... [LIBS ...] [LABELS ...] [SANITIZE])
 function(persona_add_test name)
   cmake_parse_arguments(T "SANITIZE" "" "SOURCES;LIBS;LABELS" ${ARGN})
@@ -30,6 +33,7 @@ function(persona_add_test name)
   set(labels ${T_LABELS})
   if(T_SANITIZE)
     list(APPEND labels sanitize)
+    add_dependencies(persona_sanitize_tests ${name})
   endif()
   # CMake 3.25's gtest_discover_tests splits list-valued PROPERTIES, so each test gets one label
   # joined with '-' (ctest -L takes a regex: -L sanitize still selects "cpu-sanitize"), and each
