@@ -176,14 +176,14 @@ void annotate_landmarks(Head& h) {
     const Cand& cd = cands[poly[std::min(k + (target - acc[k] > 0.5f * (acc[std::min(k + 1, acc.size() - 1)] - acc[k]) ? 1 : 0), poly.size() - 1)]];
     std::vector<int> line;
     glm::vec2 d = cd.q - c;
-    bool side = std::abs(d.x) > 0.9f * std::abs(d.y);
+    bool side = std::abs(d.x) > 0.6f * std::abs(d.y);
     if (side) {
-      // The row, from the cheek (|x| 20 mm) back to behind the ear, on the sample's side.
+      // The row, from the cheek (|x| 20 mm) back to the ear (the jaw ends there), on the sample's side.
       std::vector<std::pair<float, int>> row;
       for (int i = 0; i < info.cols - 1; ++i) {
         int v = info.node(i, cd.j, true);
         const glm::vec3& p = skin.pos[v];
-        if (p.z < -25.0f || std::abs(p.x) < 20.0f || (p.x > 0) != (skin.pos[info.node(cd.i, cd.j, true)].x > 0)) continue;
+        if (p.z < 2.0f || std::abs(p.x) < 20.0f || (p.x > 0) != (skin.pos[info.node(cd.i, cd.j, true)].x > 0)) continue;
         row.push_back({std::atan2(std::abs(p.x), p.z), v});
       }
       std::sort(row.begin(), row.end());
