@@ -1,0 +1,119 @@
+// persona align: timed words and phones from speech, as JSON.
+#include <chrono>
+#include <fstream>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "command.h"
+#include "persona/core/log.h"
+#include "persona/tracker/audio.h"
+#include "persona/tracker/speech.h"
+
+namespace persona::cli {
+namespace {
+
+struct AlignOptions {
+  std::string audio, text, text_file, mode, out, model_dir;
+  unsigned threads = 0;
+};
+
+int run_align(const AlignOptions& o) {
+  if (!o.text.empty() && !o.text_file.empty()) {
+    log::error("give either --text or --text-file, not both");
+    return kUsage;
+  }
+  std::string text = o.text;
+  bool have_text = !o.text.empty();
+  if (!o.text_file.empty()) {
+    std::ifstream in(o.text_file);
+    if (!in) {
+      log::error("{}: cannot open the script file", o.text_file);
+      return kMissingFile;
+    }
+    std::stringstream ss;
+    ss << in.rdbuf();
+    text = ss.str();
+    have_text = true;
+  }
+  std::string mode = o.mode.empty() ? (have_text ? "transcript" : "recognize") : o.mode;
+  if (mode == "transcript" && !have_text) {
+    log::error("--mode transcript needs --text or --text-file");
+    return kUsage;
+  }
+  if (mode != "transcript" && have_text) log::warn("--mode {} ignores the script", mode);
+
+  const auto t0 = std::chrono::steady_clock::now();
+  auto clip = load_audio(o.audio);
+  if (!clip) {
+    log::error("{}", clip.error().describe());
+    return exit_code_for(clip.error());
+  }
+  log::info("{}: {:.2f} s, {} Hz, {} channel(s)", o.audio, clip->source_duration, clip->source_rate, clip->source_channels);
+  SpeechConfig cfg;
+  cfg.threads = o.threads;
+  if (!o.model_dir.empty()) cfg.model_dir = o.model_dir;
+  auto engine = SpeechEngine::create(cfg);
+  if (!engine) {
+    log::error("{}", engine.error().describe());
+    return exit_code_for(engine.error());
+  }
+  const auto t1 = std::chrono::steady_clock::now();
+  Result<Alignment> result = Error{ErrorCode::internal, "no mode", {}};
+  AlignReport report;
+  if (mode == "transcript") result = engine->align_transcript(*clip, text, &report);
+  else if (mode == "recognize") result = engine->recognize(*clip);
+  else result = engine->decode_phones(*clip);
+  if (!result) {
+    log::error("{}", result.error().describe());
+    return exit_code_for(result.error());
+  }
+  const auto t2 = std::chrono::steady_clock::now();
+  const double decode_s = std::chrono::duration<double>(t2 - t1).count();
+  log::info("{}: {} words, {} phones; decoding took {:.2f} s ({:.3f} x real time), start-up {:.2f} s{}", mode,
+            result->words.size(), result->phones.size(), decode_s, decode_s / std::max(1e-9, clip->duration()),
+            std::chrono::duration<double>(t1 - t0).count(),
+            mode == "transcript" ? fmt::format(", route {}", report.route) : std::string());
+
+  nlohmann::json j;
+  j["words"] = nlohmann::json::array();
+  for (const auto& w : result->words)
+    j["words"].push_back({{"word", w.word}, {"start", w.start}, {"end", w.end}, {"confidence", w.confidence}});
+  j["phones"] = nlohmann::json::array();
+  for (const auto& p : result->phones) j["phones"].push_back({{"phone", p.phone}, {"start", p.start}, {"end", p.end}});
+  if (mode == "transcript") {
+    j["report"] = {{"route", report.route}, {"script_mismatch", report.script_mismatch},
+                   {"used_recognition", report.used_recognition}, {"lts_words", report.lts_words},
+                   {"warnings", report.warnings}};
+  }
+  std::ofstream out(o.out);
+  if (!out) {
+    log::error("{}: cannot write the output", o.out);
+    return kFailed;
+  }
+  out << j.dump(1) << '\n';
+  if (!out) {
+    log::error("{}: writing failed", o.out);
+    return kFailed;
+  }
+  return kOk;
+}
+
+}  // namespace
+
+PERSONA_COMMAND(
+    "align", "Timed words and phones (CMU, seconds) from speech audio, optionally with its known script",
+    [](CLI::App& sub) -> std::function<int()> {
+      auto o = std::make_shared<AlignOptions>();
+      sub.add_option("--audio", o->audio, "speech audio: WAV, FLAC, Ogg (any rate, channels)")->required();
+      sub.add_option("--text", o->text, "the script spoken in the audio");
+      sub.add_option("--text-file", o->text_file, "a file holding the script (UTF-8)");
+      sub.add_option("--mode", o->mode, "recognize, transcript or phones (default: transcript with a script, else recognize)")
+          ->check(CLI::IsMember({"recognize", "transcript", "phones"}));
+      sub.add_option("--out", o->out, "output JSON: {\"words\": [...], \"phones\": [...]}")->required();
+      sub.add_option("--threads", o->threads, "decoding threads (0: one per core)")->capture_default_str();
+      sub.add_option("--model-dir", o->model_dir, "PocketSphinx en-us model folder (default: the packaged one)");
+      return [o] { return run_align(*o); };
+    });
+
+}  // namespace persona::cli

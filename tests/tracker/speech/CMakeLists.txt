@@ -1,0 +1,7 @@
+add_library(persona_flite_speech STATIC flite_speech.cpp)
+target_link_libraries(persona_flite_speech PUBLIC persona::audio persona::flite)
+persona_target_defaults(persona_flite_speech)
+
+persona_add_test(speech_test SOURCES speech_test.cpp LIBS persona::speech persona_flite_speech LABELS cpu)
+persona_add_test(speech_text_test SOURCES text_test.cpp LIBS persona::speech LABELS cpu)
+persona_add_test(speech_dev_test SOURCES speech_dev_test.cpp LIBS persona::speech nlohmann_json::nlohmann_json LABELS shared)

@@ -1,0 +1,273 @@
+// Speech modes on flite speech with exact truth (real models, no mocks).
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <algorithm>
+#include <cstdio>
+
+#include "flite_speech.h"
+#include "persona/tracker/speech.h"
+
+namespace persona {
+namespace {
+
+const char* const kSentences[] = {
+    "The birch canoe slid on the smooth planks.",
+    "Glue the sheet to the dark blue background.",
+    "It's easy to tell the depth of a well.",
+    "These days a chicken leg is a rare dish.",
+    "The juice of lemons makes fine punch.",
+    "Rice is often served in round bowls.",
+    "The box was thrown beside the parked truck.",
+    "The hogs were fed chopped corn and garbage.",
+    "Four hours of steady work faced us.",
+    "A large size in stockings is hard to sell.",
+};
+
+SpeechEngine& engine() {
+  static SpeechEngine e = [] {
+    auto r = SpeechEngine::create();
+    if (!r) throw Exception(r.error());
+    return std::move(r.value());
+  }();
+  return e;
+}
+
+std::string joined_words(const Alignment& a) {
+  std::string s;
+  for (const auto& w : a.words) s += (s.empty() ? "" : " ") + w.word;
+  return s;
+}
+
+void expect_contiguous(const Alignment& a, double duration) {
+  ASSERT_FALSE(a.phones.empty());
+  EXPECT_NEAR(a.phones.front().start, 0.0, 1e-9);
+  EXPECT_NEAR(a.phones.back().end, duration, 0.011);
+  for (std::size_t i = 0; i < a.phones.size(); ++i) {
+    EXPECT_LT(a.phones[i].start, a.phones[i].end) << i;
+    EXPECT_TRUE(phone_index(a.phones[i].phone).has_value()) << a.phones[i].phone;
+    if (i) {
+      EXPECT_NEAR(a.phones[i].start, a.phones[i - 1].end, 1e-9) << i;
+    }
+  }
+}
+
+TEST(Speech, InternalAlignmentLayoutHolds) {
+  // Debian's 0.8+5prealpha matches the r13216 layout; if this fails the grammar route is in use.
+  EXPECT_TRUE(engine().internal_alignment_available());
+}
+
+TEST(Speech, TranscriptBoundariesWithin20ms) {
+  test::BoundaryScore total;
+  for (const char* voice : {"slt", "kal"}) {
+    for (const char* text : kSentences) {
+      auto s = test::speak(text, voice);
+      AudioClip clip = test::to_clip(s);
+      AlignReport rep;
+      auto a = engine().align_transcript(clip, text, &rep);
+      ASSERT_TRUE(a) << a.error().describe();
+      EXPECT_FALSE(rep.script_mismatch) << text << " gap " << rep.score_gap_per_frame;
+      expect_contiguous(*a, clip.duration());
+      auto sc = test::score_boundaries(s.phones, a->phones, 0.020);
+      std::printf("%s | %s: %s gap %.0f, %zu/%zu within 20 ms, PER %.3f, offset %+.1f ms\n", voice, text,
+                  rep.route.c_str(), rep.score_gap_per_frame, sc.within, sc.boundaries, sc.per(), 1000 * sc.mean_signed);
+      total.boundaries += sc.boundaries;
+      total.within += sc.within;
+      total.ref_phones += sc.ref_phones;
+      total.errors += sc.errors;
+    }
+  }
+  std::printf("transcript: %.1f%% of %zu boundaries within 20 ms, PER %.1f%%\n", 100 * total.share(), total.boundaries,
+              100 * total.per());
+  EXPECT_GE(total.share(), 0.80);
+  EXPECT_LE(total.per(), 0.05);
+}
+
+TEST(Speech, MismatchedScriptIsDetectedAndFallsBack) {
+  auto s = test::speak(kSentences[0]);
+  AudioClip clip = test::to_clip(s);
+  AlignReport rep;
+  auto a = engine().align_transcript(clip, "The hogs were fed chopped corn and garbage on Wednesday morning.", &rep);
+  ASSERT_TRUE(a) << a.error().describe();
+  std::printf("mismatch gap %.0f\n", rep.score_gap_per_frame);
+  EXPECT_TRUE(rep.script_mismatch);
+  EXPECT_TRUE(rep.used_recognition);
+  EXPECT_EQ(rep.route, "recognition");
+  EXPECT_FALSE(rep.warnings.empty());
+  expect_contiguous(*a, clip.duration());
+}
+
+TEST(Speech, RecognizesClearSentence) {
+  auto s = test::speak("Glue the sheet to the dark blue background.");
+  AudioClip clip = test::to_clip(s);
+  auto a = engine().recognize(clip);
+  ASSERT_TRUE(a) << a.error().describe();
+  std::printf("recognised: %s\n", joined_words(*a).c_str());
+  EXPECT_NE(joined_words(*a).find("dark blue background"), std::string::npos) << joined_words(*a);
+  expect_contiguous(*a, clip.duration());
+  for (const auto& w : a->words) {
+    EXPECT_GE(w.confidence, 0.0);
+    EXPECT_LE(w.confidence, 1.0);
+    EXPECT_LT(w.start, w.end);
+  }
+}
+
+TEST(Speech, PhoneDecodingGivesPhones) {
+  auto s = test::speak(kSentences[0]);
+  AudioClip clip = test::to_clip(s);
+  auto a = engine().decode_phones(clip);
+  ASSERT_TRUE(a) << a.error().describe();
+  expect_contiguous(*a, clip.duration());
+  EXPECT_TRUE(a->words.empty());
+  auto sc = test::score_boundaries(s.phones, a->phones, 0.020);
+  std::printf("phones: PER %.3f, %zu/%zu within 20 ms\n", sc.per(), sc.within, sc.boundaries);
+  EXPECT_LT(sc.per(), 0.6);
+}
+
+TEST(Speech, PartlyWrongScriptStillAligns) {
+  // One word differs: the script still fits the audio closely enough to align.
+  auto s = test::speak(kSentences[1]);
+  AudioClip clip = test::to_clip(s);
+  AlignReport rep;
+  auto a = engine().align_transcript(clip, "Glue the sheet to the dark red background.", &rep);
+  ASSERT_TRUE(a) << a.error().describe();
+  EXPECT_FALSE(rep.used_recognition) << rep.score_gap_per_frame;
+  ASSERT_EQ(a->words.size(), 8u);
+  EXPECT_EQ(a->words[6].word, "red");
+}
+
+TEST(Speech, ScriptWithExtraSentenceIsAMismatch) {
+  auto s = test::speak(kSentences[2]);
+  AudioClip clip = test::to_clip(s);
+  AlignReport rep;
+  std::string text = std::string(kSentences[2]) + " " + kSentences[3];
+  auto a = engine().align_transcript(clip, text, &rep);
+  ASSERT_TRUE(a) << a.error().describe();
+  EXPECT_TRUE(rep.script_mismatch);
+  EXPECT_TRUE(rep.used_recognition);
+}
+
+TEST(Speech, WordsNotInCmudictUseLetterToSound) {
+  const std::string text = "The zorblax canoe slid on the smooth flimbertons.";
+  auto s = test::speak(text);
+  AudioClip clip = test::to_clip(s);
+  AlignReport rep;
+  auto a = engine().align_transcript(clip, text, &rep);
+  ASSERT_TRUE(a) << a.error().describe();
+  EXPECT_FALSE(rep.script_mismatch) << rep.score_gap_per_frame;
+  ASSERT_EQ(rep.lts_words.size(), 2u);
+  EXPECT_EQ(rep.lts_words[0], "zorblax");
+  EXPECT_EQ(rep.lts_words[1], "flimbertons");
+  ASSERT_EQ(a->words.size(), 8u);
+  EXPECT_EQ(a->words[1].word, "zorblax");
+  // flite speaks the same LTS pronunciation, so the boundaries hold there too.
+  auto sc = test::score_boundaries(s.phones, a->phones, 0.020);
+  EXPECT_GE(sc.share(), 0.7);
+}
+
+TEST(Speech, NonAsciiScriptIsTransliteratedWithWarning) {
+  const std::string spoken = "The cafe serves a fine creme brulee.";
+  auto s = test::speak(spoken);
+  AudioClip clip = test::to_clip(s);
+  AlignReport rep;
+  auto a = engine().align_transcript(clip, "The caf\u00e9 serves a fine cr\u00e8me br\u00fbl\u00e9e. \u2603", &rep);
+  ASSERT_TRUE(a) << a.error().describe();
+  EXPECT_FALSE(rep.script_mismatch) << rep.score_gap_per_frame;
+  ASSERT_FALSE(rep.warnings.empty());  // the snowman has no pronunciation
+  ASSERT_EQ(a->words.size(), 7u);
+  EXPECT_EQ(a->words[1].word, "cafe");
+}
+
+TEST(Speech, EmptyScriptIsAClearError) {
+  auto clip = test::to_clip(test::speak("Hello there."));
+  for (const char* text : {"", "   ", "?!...", "\u2603"}) {
+    auto a = engine().align_transcript(clip, text);
+    ASSERT_FALSE(a) << text;
+    EXPECT_EQ(a.error().code, ErrorCode::invalid_argument);
+  }
+}
+
+AudioClip synthetic(double seconds, double amplitude) {
+  std::vector<float> s(static_cast<std::size_t>(seconds * kSpeechRate));
+  unsigned x = 7;
+  for (auto& v : s) {
+    x = x * 1664525u + 1013904223u;
+    v = static_cast<float>(amplitude * ((x >> 8) / double(1u << 24) * 2.0 - 1.0));
+  }
+  return std::move(convert_audio(s, kSpeechRate, 1).value());
+}
+
+TEST(Speech, PureSilenceGivesNoWords) {
+  AudioClip clip = synthetic(3.0, 0.0);
+  auto r = engine().recognize(clip);
+  ASSERT_TRUE(r) << r.error().describe();
+  EXPECT_TRUE(r->words.empty());
+  expect_contiguous(*r, clip.duration());
+  auto p = engine().decode_phones(clip);
+  ASSERT_TRUE(p) << p.error().describe();
+  expect_contiguous(*p, clip.duration());
+  AlignReport rep;
+  auto t = engine().align_transcript(clip, "Hello world.", &rep);
+  ASSERT_TRUE(t) << t.error().describe();
+  EXPECT_TRUE(rep.script_mismatch);
+  EXPECT_TRUE(t->words.empty());
+}
+
+TEST(Speech, WhiteNoiseDoesNotCrash) {
+  AudioClip clip = synthetic(3.0, 0.5);
+  auto r = engine().recognize(clip);
+  ASSERT_TRUE(r) << r.error().describe();
+  expect_contiguous(*r, clip.duration());
+  auto p = engine().decode_phones(clip);
+  ASSERT_TRUE(p) << p.error().describe();
+  expect_contiguous(*p, clip.duration());
+  AlignReport rep;
+  auto t = engine().align_transcript(clip, kSentences[0], &rep);
+  ASSERT_TRUE(t) << t.error().describe();
+  EXPECT_TRUE(rep.script_mismatch);
+}
+
+TEST(Speech, EmptyClipIsAnError) {
+  AudioClip clip;
+  EXPECT_FALSE(engine().recognize(clip));
+  EXPECT_FALSE(engine().decode_phones(clip));
+  EXPECT_FALSE(engine().align_transcript(clip, "hello"));
+}
+
+TEST(Speech, TenMinutesKeepTimingToTheEnd) {
+  // One sentence repeated with pauses for 10 minutes; the phones of the last repetition must sit
+  // where flite put them (int16 frame counts would overflow after 327 s without chunking).
+  auto s = test::speak(kSentences[0]);
+  AudioClip one = test::to_clip(s);
+  const std::size_t gap = kSpeechRate / 2, period = one.samples.size() + gap;
+  const std::size_t reps = (10 * 60 * kSpeechRate) / period + 1;
+  AudioClip clip;
+  clip.samples.reserve(reps * period);
+  for (std::size_t r = 0; r < reps; ++r) {
+    clip.samples.insert(clip.samples.end(), one.samples.begin(), one.samples.end());
+    clip.samples.insert(clip.samples.end(), gap, 0.0f);
+  }
+  clip.source_duration = clip.duration();
+  ASSERT_GE(clip.duration(), 600.0);
+  const auto t0 = std::chrono::steady_clock::now();
+  auto a = engine().decode_phones(clip);
+  const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  ASSERT_TRUE(a) << a.error().describe();
+  expect_contiguous(*a, clip.duration());
+  std::printf("10 min phone decoding: %.1f s wall, %zu phones\n", secs, a->phones.size());
+  // Truth of the last repetition, shifted to its place.
+  const double off = double((reps - 1) * period) / kSpeechRate;
+  std::vector<TimedPhone> truth, hyp;
+  for (auto p : s.phones) truth.push_back({p.phone, p.start + off, p.end + off});
+  for (const auto& p : a->phones)
+    if (p.end > off && p.start < off + one.duration()) hyp.push_back(p);
+  // The first speech phone of the last repetition starts where flite's does.
+  auto first = std::find_if(hyp.begin(), hyp.end(), [](const TimedPhone& p) { return p.phone != "SIL"; });
+  ASSERT_NE(first, hyp.end());
+  EXPECT_NEAR(first->start, truth[1].start, 0.05);
+  auto sc = test::score_boundaries(truth, hyp, 0.020);
+  EXPECT_GE(sc.share(), 0.5);
+}
+
+}  // namespace
+}  // namespace persona

@@ -1,0 +1,77 @@
+// Script normalisation and pronunciation lookup (no decoder).
+#include <gtest/gtest.h>
+
+#include "persona/tracker/speech.h"
+
+namespace persona {
+namespace {
+
+std::string joined(const std::vector<std::string>& w) {
+  std::string s;
+  for (const auto& x : w) s += (s.empty() ? "" : " ") + x;
+  return s;
+}
+
+TEST(Text, CasePunctuationContractionsHyphens) {
+  EXPECT_EQ(joined(normalize_text("Hello, World! Don't stop -- well-known.")), "hello world don't stop well known");
+  EXPECT_EQ(joined(normalize_text("It\u2019s \u201cfine\u201d\u2026")), "it's fine");
+  EXPECT_EQ(joined(normalize_text("Tom & Jerry")), "tom and jerry");
+}
+
+TEST(Text, Numbers) {
+  EXPECT_EQ(joined(normalize_text("42")), "forty two");
+  EXPECT_EQ(joined(normalize_text("in 1984")), "in nineteen eighty four");
+  EXPECT_EQ(joined(normalize_text("2005")), "two thousand five");
+  EXPECT_EQ(joined(normalize_text("12,500 people")), "twelve thousand five hundred people");
+  EXPECT_EQ(joined(normalize_text("the 3rd and 21st")), "the third and twenty first");
+  EXPECT_EQ(joined(normalize_text("3.14")), "three point one four");
+  EXPECT_EQ(joined(normalize_text("50%")), "fifty percent");
+  EXPECT_EQ(joined(normalize_text("the 1990s")), "the nineteen nineties");
+  EXPECT_EQ(joined(normalize_text("1000000")), "one million");
+}
+
+TEST(Text, NonAsciiTransliteratedOrDroppedWithWarning) {
+  std::vector<std::string> warnings;
+  EXPECT_EQ(joined(normalize_text("Caf\u00e9 na\u00efve \u00fcber", &warnings)), "cafe naive uber");
+  EXPECT_TRUE(warnings.empty());
+  EXPECT_EQ(joined(normalize_text("snow \u2603 man \xff", &warnings)), "snow man");
+  ASSERT_EQ(warnings.size(), 1u);
+}
+
+TEST(Text, PhoneIndex) {
+  EXPECT_EQ(phone_index("AA"), 0u);
+  EXPECT_EQ(phone_index("ah0"), 2u);
+  EXPECT_EQ(phone_index("ZH"), 38u);
+  EXPECT_EQ(phone_index("SIL"), kSilence);
+  EXPECT_FALSE(phone_index("QQ").has_value());
+}
+
+TEST(Lexicon, CmudictThenLetterToSound) {
+  auto lex = Lexicon::load(default_model_dir() / "cmudict-en-us.dict");
+  ASSERT_TRUE(lex) << lex.error().describe();
+  EXPECT_GT(lex->size(), 100000u);
+  auto hello = lex->pronounce("hello");
+  EXPECT_FALSE(hello.from_lts);
+  EXPECT_EQ(joined(hello.phones), "HH AH L OW");
+  auto oov = lex->pronounce("zorblax");
+  EXPECT_TRUE(oov.from_lts);
+  ASSERT_FALSE(oov.phones.empty());
+  EXPECT_EQ(oov.phones.front(), "Z");
+  for (const auto& p : oov.phones) EXPECT_TRUE(phone_index(p).has_value()) << p;
+  EXPECT_FALSE(lex->contains("zorblax"));
+}
+
+TEST(Lexicon, FliteSchwaIsAH) {
+  auto p = flite_pronounce("sofa");
+  ASSERT_FALSE(p.empty());
+  EXPECT_EQ(p.back(), "AH");
+}
+
+TEST(Lexicon, MissingDictionaryIsNotFound) {
+  auto lex = Lexicon::load("/nonexistent/cmudict.dict");
+  ASSERT_FALSE(lex);
+  EXPECT_EQ(lex.error().code, ErrorCode::not_found);
+}
+
+}  // namespace
+}  // namespace persona

@@ -1,0 +1,115 @@
+#pragma once
+// Speech -> timed words and phones (persona::Alignment), with PocketSphinx (en-us acoustic model,
+// trigram LM, cmudict) and flite's lexicon + letter-to-sound rules for words cmudict lacks.
+//
+// Three modes:
+//   recognize        unknown speech: word recognition (LM), then phone alignment of the words
+//   align_transcript a known script: the script's phones force-aligned to the audio (most exact)
+//   decode_phones    free phone decoding with the phone LM (a weak baseline)
+// Long audio is split at pauses and decoded in parallel, one decoder per thread; all times are
+// seconds on the input's clock.
+#include <cstddef>
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "persona/core/error.h"
+#include "persona/tracker/audio.h"
+#include "persona/tracker/phones.h"
+
+namespace persona {
+
+struct SpeechConfig {
+  // PocketSphinx en-us folder (holding en-us/, en-us.lm.bin, en-us-phone.lm.bin, cmudict-en-us.dict).
+  // Empty: $PERSONA_POCKETSPHINX_MODEL_DIR, else the folder configured at build time.
+  std::filesystem::path model_dir;
+  unsigned threads = 0;           // decoding threads; 0: one per core
+  double max_utterance_s = 30.0;  // long audio is cut at pauses into pieces at most this long
+  // Recognition settings, chosen by measurement (docs/speech.md).
+  double lm_weight = 8.0;
+  double beam = 1e-60;
+  double wbeam = 1e-40;
+  double word_insertion_penalty = 0.5;  // -wip
+  bool bestpath = true;
+  // Added to every decoded time: a boundary between two 10 ms frames lies a few ms after the frame
+  // edge PocketSphinx reports (its 25.6 ms windows are centred 12.8 ms into a frame). Measured.
+  double boundary_offset_s = 0.005;
+  // Further PocketSphinx arguments ("-name", "value", ...) for the aligning and the recognising
+  // decoders: for experiments; the defaults above are the measured choice.
+  std::vector<std::string> aligner_args;
+  std::vector<std::string> recognizer_args;
+  // Transcript mode: use PocketSphinx's internal state alignment when its layout check passes.
+  bool internal_alignment = true;
+  // A script whose alignment scores this much worse per frame than free phone decoding does not
+  // match the audio (log base 1.0001 units / frame; docs/speech.md).
+  double mismatch_per_frame = 15.0;
+};
+
+// What align_transcript did and found.
+struct AlignReport {
+  std::string route;               // "state-alignment", "phone-grammar" or "recognition"
+  bool script_mismatch = false;    // the script does not fit the audio
+  bool used_recognition = false;   // so the result came from recognition instead
+  double score_gap_per_frame = 0;  // alignment vs free phone decoding, per frame (>= 0 is worse)
+  std::vector<std::string> lts_words;  // words pronounced by letter-to-sound rules
+  std::vector<std::string> warnings;   // everything also logged as a warning
+};
+
+class SpeechEngine {
+ public:
+  static Result<SpeechEngine> create(SpeechConfig config = {});
+  SpeechEngine(SpeechEngine&&) noexcept;
+  SpeechEngine& operator=(SpeechEngine&&) noexcept;
+  ~SpeechEngine();
+
+  Result<Alignment> recognize(const AudioClip& clip);
+  Result<Alignment> align_transcript(const AudioClip& clip, std::string_view text, AlignReport* report = nullptr);
+  Result<Alignment> decode_phones(const AudioClip& clip);
+
+  // Whether the internal state alignment passed its layout check (else the public grammar route is used).
+  bool internal_alignment_available() const;
+  const SpeechConfig& config() const;
+
+  struct Impl;
+
+ private:
+  explicit SpeechEngine(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+// Text normalisation for the known-script mode: lower case, punctuation dropped, numbers spelled
+// out ("42" -> "forty two", "1984" -> "nineteen eighty four", "3rd" -> "third"), curly apostrophes
+// straightened (contractions stay words: "don't"), hyphenated words split, accented Latin letters
+// transliterated; other non-ASCII characters are dropped with a warning added to `warnings`.
+std::vector<std::string> normalize_text(std::string_view text, std::vector<std::string>* warnings = nullptr);
+
+// A word's pronunciation in CMU phones (upper case, no stress).
+struct Pronunciation {
+  std::vector<std::string> phones;
+  bool from_lts = false;  // not in cmudict: flite's lexicon / letter-to-sound rules
+};
+
+// cmudict (first pronunciation) with flite's lexicon + LTS rules as the fallback.
+class Lexicon {
+ public:
+  static Result<Lexicon> load(const std::filesystem::path& cmudict);
+  // Empty phones for a word with no letters.
+  Pronunciation pronounce(std::string_view word) const;
+  bool contains(std::string_view word) const;
+  std::size_t size() const;
+  struct Words;
+
+ private:
+  std::shared_ptr<const Words> words_;
+};
+
+// flite's lexicon + letter-to-sound rules, mapped to CMU phones.
+std::vector<std::string> flite_pronounce(std::string_view word);
+
+// The model folder in use (see SpeechConfig::model_dir).
+std::filesystem::path default_model_dir();
+
+}  // namespace persona

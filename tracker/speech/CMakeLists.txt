@@ -1,0 +1,26 @@
+# persona_speech: words and timed phones from speech (PocketSphinx; flite's lexicon + LTS rules).
+# Debian's sphinxbase.pc names /usr/include/sphinxbase, which does not exist (the headers live under
+# the multiarch folder): use the pkg-config results without the missing folder.
+set(_ps_includes)
+foreach(dir IN LISTS POCKETSPHINX_INCLUDE_DIRS)
+  if(IS_DIRECTORY "${dir}")
+    list(APPEND _ps_includes "${dir}")
+  endif()
+endforeach()
+add_library(persona_pocketsphinx INTERFACE)
+target_include_directories(persona_pocketsphinx SYSTEM INTERFACE ${_ps_includes})
+target_link_libraries(persona_pocketsphinx INTERFACE ${POCKETSPHINX_LINK_LIBRARIES})
+
+add_library(persona_speech engine.cpp lexicon.cpp text.cpp ps_internal.cpp)
+add_library(persona::speech ALIAS persona_speech)
+target_include_directories(persona_speech PUBLIC ${PROJECT_SOURCE_DIR}/tracker/include)
+target_link_libraries(persona_speech PUBLIC persona::core persona::audio
+                      PRIVATE persona_pocketsphinx persona::flite Threads::Threads)
+target_compile_definitions(persona_speech PRIVATE
+  PERSONA_POCKETSPHINX_MODEL_DIR="${PERSONA_POCKETSPHINX_MODEL_DIR}")
+persona_target_defaults(persona_speech)
+
+# Measurement tool for docs/speech.md (recognition WER against stock pocketsphinx_continuous).
+add_executable(persona_speech_wer tools/speech_wer.cpp)
+target_link_libraries(persona_speech_wer PRIVATE persona::speech persona::audio)
+persona_target_defaults(persona_speech_wer)

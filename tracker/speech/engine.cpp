@@ -1,0 +1,693 @@
+// The three modes on top of PocketSphinx; one set of decoders per thread, reused.
+#include <sphinxbase/err.h>
+#include <sphinxbase/fsg_model.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdarg>
+#include <cstdlib>
+#include <mutex>
+#include <thread>
+
+#include "persona/core/log.h"
+#include "persona/tracker/speech.h"
+#include "ps_internal.h"
+
+namespace persona {
+namespace in = speech::internal;
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr double kFrame = 0.01;  // PocketSphinx frames: 10 ms
+const char* const kAlignSearch = "persona-align";
+const char* const kPhoneSearch = "persona-phones";
+
+void ps_log(void*, err_lvl_t, const char* fmt, ...) {
+  // PocketSphinx's chatter goes to debug; persona reports failures itself.
+  if (!logger().should_log(spdlog::level::trace)) return;
+  char buf[512];
+  va_list ap;
+  va_start(ap, fmt);
+  std::vsnprintf(buf, sizeof(buf), fmt, ap);
+  va_end(ap);
+  std::string_view s(buf);
+  while (!s.empty() && (s.back() == '\n' || s.back() == '\r')) s.remove_suffix(1);
+  if (!s.empty()) log::trace("pocketsphinx: {}", s);
+}
+
+struct PsFree {
+  void operator()(ps_decoder_t* p) const { ps_free(p); }
+};
+using PsPtr = std::unique_ptr<ps_decoder_t, PsFree>;
+
+PsPtr make_decoder(const std::vector<std::string>& args) {
+  std::vector<char*> argv;
+  argv.push_back(const_cast<char*>("persona"));
+  for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+  cmd_ln_t* cfg = cmd_ln_parse_r(nullptr, ps_args(), static_cast<int32>(argv.size()), argv.data(), FALSE);
+  if (!cfg) fail(ErrorCode::internal, "PocketSphinx rejected its configuration");
+  PsPtr ps(ps_init(cfg));
+  cmd_ln_free_r(cfg);  // the decoder holds its own reference
+  if (!ps) fail(ErrorCode::not_found, "PocketSphinx could not load its models (see --log-level trace)");
+  return ps;
+}
+
+std::string strip_variant(std::string w) {
+  auto p = w.find('(');
+  if (p != std::string::npos) w.resize(p);
+  return w;
+}
+
+bool is_filler(std::string_view w) {
+  return w.empty() || w.front() == '<' || w.front() == '[' || w.front() == '+' || w == "(NULL)";
+}
+
+// One decoded utterance in its own frames.
+struct Piece {
+  std::vector<TimedWord> words;   // seconds from the utterance start
+  std::vector<TimedPhone> phones; // non-silence phones, seconds from the utterance start
+};
+
+std::string lower(std::string s) {
+  for (auto& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return s;
+}
+
+std::vector<std::string> split_ws(const std::string& s) {
+  std::vector<std::string> out;
+  std::size_t i = 0;
+  while (i < s.size()) {
+    while (i < s.size() && s[i] == ' ') ++i;
+    std::size_t j = i;
+    while (j < s.size() && s[j] != ' ') ++j;
+    if (j > i) out.push_back(s.substr(i, j - i));
+    i = j;
+  }
+  return out;
+}
+
+}  // namespace
+
+fs::path default_model_dir() {
+  if (const char* env = std::getenv("PERSONA_POCKETSPHINX_MODEL_DIR"); env && *env) return env;
+  return PERSONA_POCKETSPHINX_MODEL_DIR;
+}
+
+// A word of a script with the pronunciation the decoders know it by.
+struct ScriptWord {
+  std::string text;    // as written (normalised)
+  std::string dict;    // the decoder's dictionary entry
+  std::vector<std::string> phones;
+};
+
+// Decoders of one thread.
+struct Decoders {
+  PsPtr aligner;     // no LM: phone grammar, allphone, state alignment
+  PsPtr recognizer;  // trigram LM (made on first use)
+  bool internal_ok = false;
+  int added = 0;
+};
+
+struct SpeechEngine::Impl {
+  SpeechConfig cfg;
+  fs::path dir;
+  Lexicon lexicon;
+  std::mutex mutex;
+  std::vector<std::unique_ptr<Decoders>> idle;
+  bool internal_ok = false;
+
+  std::vector<std::string> base_args() const {
+    return {"-hmm", (dir / "en-us").string(), "-dict", (dir / "cmudict-en-us.dict").string(),
+            "-samprate", "16000", "-remove_silence", "no", "-backtrace", "no"};
+  }
+
+  std::unique_ptr<Decoders> make_decoders() {
+    auto d = std::make_unique<Decoders>();
+    auto args = base_args();
+    // Context-independent phone loop: ~100x faster than the triphone one (0.04 vs 5 x real time here).
+    // -topn 8: more Gaussians per frame than the default 4 sharpen the boundaries (measured).
+    // -lw 1: a light phone LM gives the fewest phone errors in free phone decoding (measured).
+    args.insert(args.end(), {"-allphone_ci", "yes", "-topn", "8", "-lw", "1"});
+    args.insert(args.end(), cfg.aligner_args.begin(), cfg.aligner_args.end());
+    d->aligner = make_decoder(args);
+    ps_decoder_t* ps = d->aligner.get();
+    if (ps_set_allphone_file(ps, kPhoneSearch, (dir / "en-us-phone.lm.bin").string().c_str()) < 0 ||
+        ps_set_search(ps, kPhoneSearch) < 0)
+      fail(ErrorCode::not_found, "cannot load the phone LM", (dir / "en-us-phone.lm.bin").string());
+    // One-phone words for the public grammar route.
+    for (std::size_t i = 0; i < kNumPhones; ++i) {
+      std::string w = "ph-" + lower(std::string(kPhoneNames[i]));
+      if (!ps_lookup_word(ps, w.c_str())) ps_add_word(ps, w.c_str(), std::string(kPhoneNames[i]).c_str(), FALSE);
+    }
+    if (cfg.internal_alignment) {
+      std::string why;
+      d->internal_ok = in::check_layout(ps, why);
+      if (!d->internal_ok) log::warn("PocketSphinx internal alignment unavailable ({}); using the grammar route", why);
+    }
+    return d;
+  }
+
+  std::unique_ptr<Decoders> take() {
+    {
+      std::lock_guard lock(mutex);
+      if (!idle.empty()) {
+        auto d = std::move(idle.back());
+        idle.pop_back();
+        return d;
+      }
+    }
+    return make_decoders();
+  }
+  void give(std::unique_ptr<Decoders> d) {
+    std::lock_guard lock(mutex);
+    idle.push_back(std::move(d));
+  }
+
+  ps_decoder_t* recognizer(Decoders& d) {
+    if (!d.recognizer) {
+      auto args = base_args();
+      auto num = [](double v) { return fmt::format("{:g}", v); };
+      args.insert(args.end(), {"-lm", (dir / "en-us.lm.bin").string(), "-lw", num(cfg.lm_weight), "-beam",
+                               num(cfg.beam), "-wbeam", num(cfg.wbeam), "-wip", num(cfg.word_insertion_penalty),
+                               "-bestpath", cfg.bestpath ? "yes" : "no"});
+      args.insert(args.end(), cfg.recognizer_args.begin(), cfg.recognizer_args.end());
+      d.recognizer = make_decoder(args);
+    }
+    return d.recognizer.get();
+  }
+
+  // Pronunciation of each script word, adding letter-to-sound words to the aligner's dictionary.
+  std::vector<ScriptWord> prepare(Decoders& d, const std::vector<std::string>& words, AlignReport* report) {
+    std::vector<ScriptWord> out;
+    ps_decoder_t* ps = d.aligner.get();
+    for (const auto& w : words) {
+      ScriptWord sw;
+      sw.text = w;
+      char* pron = ps_lookup_word(ps, w.c_str());
+      if (pron) {
+        sw.dict = w;
+        for (auto& p : split_ws(pron)) sw.phones.push_back(p);
+        std::free(pron);
+      } else {
+        Pronunciation p = lexicon.pronounce(w);
+        if (p.phones.empty()) continue;
+        sw.phones = p.phones;
+        std::string joined;
+        for (auto& ph : p.phones) joined += (joined.empty() ? "" : " ") + ph;
+        // Our own entry name, so that it cannot collide with cmudict.
+        sw.dict = "persona-lts-" + w;
+        char* have = ps_lookup_word(ps, sw.dict.c_str());
+        if (have) {
+          std::string h = have;
+          std::free(have);
+          if (h != joined) sw.dict += "-" + std::to_string(d.added++);
+        }
+        if (!have || sw.dict.find_last_of('-') != std::string::npos) {
+          char* again = ps_lookup_word(ps, sw.dict.c_str());
+          if (again) std::free(again);
+          else if (ps_add_word(ps, sw.dict.c_str(), joined.c_str(), FALSE) < 0)
+            fail(ErrorCode::internal, "cannot add a pronunciation for '" + w + "'");
+        }
+        if (report && std::find(report->lts_words.begin(), report->lts_words.end(), w) == report->lts_words.end()) {
+          report->lts_words.push_back(w);
+          log::info("'{}' is not in cmudict; letter-to-sound: {}", w, joined);
+        }
+      }
+      out.push_back(std::move(sw));
+    }
+    return out;
+  }
+
+  // Public route: a grammar of one-phone words, optional silence between words. Also gives the
+  // silence positions and a path score. Returns false when the grammar cannot be matched.
+  bool align_grammar(Decoders& d, const std::vector<ScriptWord>& words, const std::vector<int16_t>& pcm,
+                     Piece& out, std::vector<bool>& sil_before, int32& score, int& frames) {
+    ps_decoder_t* ps = d.aligner.get();
+    logmath_t* lmath = ps_get_logmath(ps);
+    std::size_t n_phones = 0;
+    for (auto& w : words) n_phones += w.phones.size();
+    // States: 0 start; per word a chain; a silence choice between words; final.
+    const int n_state = static_cast<int>(n_phones + 2 * words.size() + 2);
+    fsg_model_t* fsg = fsg_model_init(kAlignSearch, lmath, 1.0f, n_state);
+    const int32 half = logmath_log(lmath, 0.5);
+    const int sil = fsg_model_word_add(fsg, "<sil>");
+    int state = 0;
+    std::vector<int> word_of_phone;
+    auto optional_sil = [&](int from) {
+      fsg_model_trans_add(fsg, from, from + 1, half, sil);
+      fsg_model_null_trans_add(fsg, from, from + 1, half);
+      return from + 1;
+    };
+    state = optional_sil(state);
+    for (std::size_t k = 0; k < words.size(); ++k) {
+      for (const auto& p : words[k].phones) {
+        int wid = fsg_model_word_add(fsg, ("ph-" + lower(p)).c_str());
+        fsg_model_trans_add(fsg, state, state + 1, 0, wid);
+        ++state;
+        word_of_phone.push_back(static_cast<int>(k));
+      }
+      state = optional_sil(state);
+    }
+    fsg->start_state = 0;
+    fsg->final_state = state;
+    ps_unset_search(ps, kAlignSearch);
+    if (ps_set_fsg(ps, kAlignSearch, fsg) < 0 || ps_set_search(ps, kAlignSearch) < 0) {
+      fail(ErrorCode::internal, "PocketSphinx rejected the alignment grammar");
+    }
+    bool ok = ps_start_utt(ps) >= 0 && ps_process_raw(ps, pcm.data(), pcm.size(), FALSE, TRUE) >= 0 &&
+              ps_end_utt(ps) >= 0;
+    frames = ps_get_n_frames(ps);
+    const char* hyp = ok ? ps_get_hyp(ps, &score) : nullptr;
+    if (!hyp) return false;
+    std::vector<TimedPhone> phones;
+    sil_before.assign(words.size() + 1, false);
+    for (ps_seg_t* seg = ps_seg_iter(ps); seg; seg = ps_seg_next(seg)) {
+      std::string w = ps_seg_word(seg);
+      int sf = 0, ef = 0;
+      ps_seg_frames(seg, &sf, &ef);
+      if (w.rfind("ph-", 0) == 0) {
+        std::string ph = w.substr(3);
+        for (auto& c : ph) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+        phones.push_back({ph, sf * kFrame, (ef + 1) * kFrame});
+      } else if (w == "<sil>" && ef >= sf) {
+        // Which gap this silence is in: after as many words as have been completed.
+        std::size_t done = phones.size();
+        int widx = done == 0 ? 0 : word_of_phone[std::min(done, word_of_phone.size()) - 1] + 1;
+        sil_before[static_cast<std::size_t>(widx)] = true;
+      }
+    }
+    if (phones.size() != n_phones) return false;  // stopped short: the grammar did not fit
+    out.phones = std::move(phones);
+    out.words.clear();
+    std::size_t pi = 0;
+    for (const auto& w : words) {
+      TimedWord tw{w.text, out.phones[pi].start, out.phones[pi + w.phones.size() - 1].end, 1.0};
+      out.words.push_back(tw);
+      pi += w.phones.size();
+    }
+    return true;
+  }
+
+  // Internal route: PocketSphinx's state alignment (cross-word triphones, exact Viterbi).
+  bool align_states(Decoders& d, const std::vector<ScriptWord>& words, const std::vector<bool>& sil_before,
+                    const std::vector<int16_t>& pcm, Piece& out, int64_t& score) {
+    auto* dl = reinterpret_cast<in::ps_decoder_t_layout*>(d.aligner.get());
+    auto* acmod = reinterpret_cast<in::acmod_t*>(dl->acmod);
+    struct Item { int word; std::size_t n; };  // word index, or -1 for silence
+    std::vector<Item> seq;
+    in::ps_alignment_s* al = in::ps_alignment_init(dl->d2p);
+    if (!al) return false;
+    auto add = [&](const std::string& dict, int word, std::size_t n) {
+      int32_t wid = in::dict_wordid(dl->dict, dict.c_str());
+      if (wid < 0) return false;
+      in::ps_alignment_add_word(al, wid, 0);
+      seq.push_back({word, n});
+      return true;
+    };
+    bool ok = true;
+    for (std::size_t k = 0; k <= words.size() && ok; ++k) {
+      if (sil_before[k]) ok = add("<sil>", -1, 1);
+      if (k < words.size() && ok) ok = add(words[k].dict, static_cast<int>(k), words[k].phones.size());
+    }
+    std::size_t want = 0;
+    for (auto& s : seq) want += s.n;
+    ok = ok && in::ps_alignment_populate(al) == 0 && static_cast<std::size_t>(in::ps_alignment_n_phones(al)) == want;
+    auto* alv = reinterpret_cast<in::ps_alignment_t*>(al);
+    in::ps_search_s* search = ok ? in::state_align_search_init("persona-state-align", dl->config, dl->acmod, al) : nullptr;
+    auto* sv = reinterpret_cast<in::ps_search_t*>(search);
+    if (search) {
+      ok = in::acmod_start_utt(dl->acmod) >= 0 && sv->vt->start(search) >= 0;
+      const int16_t* ptr = pcm.data();
+      std::size_t n = pcm.size();
+      while (ok && in::acmod_process_raw(dl->acmod, &ptr, &n, TRUE) > 0) {
+        while (acmod->n_feat_frame > 0) {
+          sv->vt->step(search, acmod->output_frame);
+          in::acmod_advance(dl->acmod);
+        }
+      }
+      in::acmod_end_utt(dl->acmod);
+      ok = ok && sv->vt->finish(search) >= 0;
+    }
+    if (ok) {
+      // Read the phones back, checking that they tile the utterance.
+      std::vector<TimedPhone> phones;
+      std::vector<TimedWord> tw;
+      int expect = 0;
+      score = 0;
+      std::size_t pi = 0;
+      for (std::size_t i = 0; i < seq.size() && ok; ++i) {
+        const auto& went = alv->word.seq[i];
+        score += went.score;
+        for (std::size_t j = 0; j < seq[i].n; ++j, ++pi) {
+          const auto& pe = alv->sseq.seq[pi];
+          if (pe.start != expect || pe.duration <= 0 || pe.parent != i) {
+            ok = false;
+            break;
+          }
+          expect = pe.start + pe.duration;
+          if (seq[i].word >= 0)
+            phones.push_back({words[static_cast<std::size_t>(seq[i].word)].phones[j], pe.start * kFrame,
+                              (pe.start + pe.duration) * kFrame});
+        }
+        if (ok && seq[i].word >= 0)
+          tw.push_back({words[static_cast<std::size_t>(seq[i].word)].text, went.start * kFrame,
+                        (went.start + went.duration) * kFrame, 1.0});
+      }
+      if (ok) {
+        out.phones = std::move(phones);
+        out.words = std::move(tw);
+      }
+    }
+    if (search) sv->vt->free(search);
+    in::ps_alignment_free(al);
+    return ok;
+  }
+
+  // Free phone decoding; also the reference score for the mismatch test.
+  Piece phones(Decoders& d, const std::vector<int16_t>& pcm, int32* score) {
+    ps_decoder_t* ps = d.aligner.get();
+    Piece out;
+    if (ps_set_search(ps, kPhoneSearch) < 0) fail(ErrorCode::internal, "phone search missing");
+    if (ps_start_utt(ps) < 0 || ps_process_raw(ps, pcm.data(), pcm.size(), FALSE, TRUE) < 0 || ps_end_utt(ps) < 0)
+      fail(ErrorCode::internal, "phone decoding failed");
+    int32 s = 0;
+    ps_get_hyp(ps, &s);
+    if (score) *score = s;
+    for (ps_seg_t* seg = ps_seg_iter(ps); seg; seg = ps_seg_next(seg)) {
+      std::string w = ps_seg_word(seg);
+      int sf = 0, ef = 0;
+      ps_seg_frames(seg, &sf, &ef);
+      auto idx = phone_index(w);
+      if (!idx || *idx == kSilence || ef < sf) continue;
+      out.phones.push_back({std::string(kPhoneNames[*idx]), sf * kFrame, (ef + 1) * kFrame});
+    }
+    return out;
+  }
+
+  struct TranscriptResult {
+    Piece piece;
+    bool aligned = false;
+    double gap = 0;
+    std::string route;
+  };
+
+  TranscriptResult transcript(Decoders& d, const std::vector<ScriptWord>& words, const std::vector<int16_t>& pcm) {
+    TranscriptResult r;
+    int32 gscore = 0;
+    int frames = 0;
+    std::vector<bool> sil_before;
+    int32 pscore = 0;
+    Piece ref = phones(d, pcm, &pscore);
+    (void)ref;
+    bool ok = align_grammar(d, words, pcm, r.piece, sil_before, gscore, frames);
+    if (!ok) {
+      r.gap = 1e9;
+      return r;
+    }
+    r.gap = frames > 0 ? double(pscore - gscore) / frames : 0.0;
+    r.route = "phone-grammar";
+    r.aligned = true;
+    if (d.internal_ok) {
+      Piece sp;
+      int64_t sscore = 0;
+      if (align_states(d, words, sil_before, pcm, sp, sscore)) {
+        r.piece = std::move(sp);
+        r.route = "state-alignment";
+      } else {
+        log::debug("state alignment failed on an utterance; keeping the grammar alignment");
+      }
+    }
+    return r;
+  }
+
+  Piece recognize(Decoders& d, const std::vector<int16_t>& pcm) {
+    ps_decoder_t* ps = recognizer(d);
+    Piece out;
+    if (ps_start_utt(ps) < 0 || ps_process_raw(ps, pcm.data(), pcm.size(), FALSE, TRUE) < 0 || ps_end_utt(ps) < 0)
+      fail(ErrorCode::internal, "recognition failed");
+    int32 score = 0;
+    if (!ps_get_hyp(ps, &score)) return out;
+    logmath_t* lmath = ps_get_logmath(ps);
+    std::vector<std::string> dict_words;
+    for (ps_seg_t* seg = ps_seg_iter(ps); seg; seg = ps_seg_next(seg)) {
+      std::string w = ps_seg_word(seg);
+      if (is_filler(w)) continue;
+      int sf = 0, ef = 0;
+      ps_seg_frames(seg, &sf, &ef);
+      int32 a = 0, l = 0, b = 0;
+      double conf = std::clamp(logmath_exp(lmath, ps_seg_prob(seg, &a, &l, &b)), 0.0, 1.0);
+      out.words.push_back({strip_variant(w), sf * kFrame, (ef + 1) * kFrame, conf});
+      dict_words.push_back(w);
+    }
+    if (out.words.empty()) return out;
+    // Phones of the recognised words (their exact pronunciation variants).
+    std::vector<ScriptWord> sw;
+    for (std::size_t i = 0; i < dict_words.size(); ++i) {
+      ScriptWord s;
+      s.text = out.words[i].word;
+      s.dict = dict_words[i];
+      char* pron = ps_lookup_word(d.aligner.get(), s.dict.c_str());
+      if (!pron) pron = ps_lookup_word(ps, s.dict.c_str());
+      if (pron) {
+        s.phones = split_ws(pron);
+        std::free(pron);
+      }
+      sw.push_back(std::move(s));
+    }
+    TranscriptResult tr = transcript(d, sw, pcm);
+    if (tr.aligned) {
+      for (std::size_t i = 0; i < out.words.size() && i < tr.piece.words.size(); ++i) {
+        out.words[i].start = tr.piece.words[i].start;
+        out.words[i].end = tr.piece.words[i].end;
+      }
+      out.phones = std::move(tr.piece.phones);
+    } else {
+      // Last resort: each word's phones share its recognised span evenly.
+      for (std::size_t i = 0; i < sw.size(); ++i) {
+        const auto& w = out.words[i];
+        const double n = double(std::max<std::size_t>(1, sw[i].phones.size()));
+        for (std::size_t j = 0; j < sw[i].phones.size(); ++j)
+          out.phones.push_back({sw[i].phones[j], w.start + (w.end - w.start) * j / n, w.start + (w.end - w.start) * (j + 1) / n});
+      }
+    }
+    return out;
+  }
+
+  // Whether any 10 ms frame of [b, e) is louder than VAD's absolute floor: digital silence makes
+  // the decoders hallucinate words (CMN on zeros), so such pieces are not decoded at all.
+  static bool audible(const AudioClip& clip, std::size_t b, std::size_t e) {
+    const double floor_db = VadConfig{}.min_speech_db;
+    for (std::size_t f = b; f < e; f += 160) {
+      double acc = 0;
+      const std::size_t fe = std::min(e, f + 160);
+      for (std::size_t k = f; k < fe; ++k) acc += double(clip.samples[k]) * clip.samples[k];
+      if (10.0 * std::log10(acc / double(fe - f) + 1e-12) > floor_db) return true;
+    }
+    return false;
+  }
+
+  // Runs `work` on every piece, in parallel, one decoder set per thread.
+  template <class F>
+  std::vector<Piece> run_pieces(const AudioClip& clip, const std::vector<Utterance>& utts, F&& work) {
+    std::vector<Piece> out(utts.size());
+    unsigned n_threads = cfg.threads ? cfg.threads : std::max(1u, std::thread::hardware_concurrency());
+    n_threads = std::min<unsigned>(n_threads, static_cast<unsigned>(utts.size()));
+    std::atomic<std::size_t> next{0}, done{0};
+    std::mutex err_mutex;
+    std::optional<Error> first_error;
+    Progress progress("decoding utterances", utts.size(), 2.0);
+    std::mutex progress_mutex;
+    auto worker = [&]() {
+      auto r = capture([&]() {
+        auto d = take();
+        for (std::size_t i; (i = next++) < utts.size();) {
+          if (audible(clip, utts[i].begin, utts[i].end)) {
+            std::vector<int16_t> pcm = clip.to_int16(utts[i].begin, utts[i].end);
+            out[i] = work(*d, pcm, i);
+          }
+          std::lock_guard lock(progress_mutex);
+          progress.step(++done);
+        }
+        give(std::move(d));
+      });
+      if (!r) {
+        std::lock_guard lock(err_mutex);
+        if (!first_error) first_error = r.error();
+        next = utts.size();
+      }
+    };
+    if (n_threads <= 1) {
+      worker();
+    } else {
+      std::vector<std::thread> threads;
+      for (unsigned t = 0; t < n_threads; ++t) threads.emplace_back(worker);
+      for (auto& t : threads) t.join();
+    }
+    if (first_error) throw Exception(*first_error);
+    return out;
+  }
+
+  // Pieces -> one Alignment on the clip's clock: offsets, silence in the gaps, contiguous phones.
+  Alignment merge(const AudioClip& clip, const std::vector<Utterance>& utts, std::vector<Piece>& pieces) const {
+    Alignment a;
+    const double total = clip.duration();
+    double t = 0.0;
+    auto push_phone = [&](TimedPhone p) {
+      p.start = std::clamp(p.start, t, total);
+      p.end = std::clamp(p.end, p.start, total);
+      if (p.end <= p.start) return;
+      if (p.start > t + 1e-9) {
+        if (!a.phones.empty() && a.phones.back().phone == "SIL") a.phones.back().end = p.start;
+        else a.phones.push_back({"SIL", t, p.start});
+      }
+      if (p.phone == "SIL" && !a.phones.empty() && a.phones.back().phone == "SIL") a.phones.back().end = p.end;
+      else a.phones.push_back(p);
+      t = p.end;
+    };
+    for (std::size_t i = 0; i < pieces.size(); ++i) {
+      const double off = utts[i].start() + cfg.boundary_offset_s;
+      for (auto p : pieces[i].phones) {
+        p.start += off;
+        p.end += off;
+        push_phone(p);
+      }
+      for (auto w : pieces[i].words) {
+        w.start += off;
+        w.end = std::min(w.end + off, total);
+        a.words.push_back(w);
+      }
+    }
+    if (total > t + 1e-9) push_phone({"SIL", t, total});
+    return a;
+  }
+
+  Alignment silence(const AudioClip& clip) const {
+    Alignment a;
+    a.phones.push_back({"SIL", 0.0, clip.duration()});
+    return a;
+  }
+
+  std::vector<Utterance> pieces_of(const AudioClip& clip) const {
+    // Alignment frames are int16 and memory grows with length: keep every piece short.
+    return split_for_decoding(clip, std::min(cfg.max_utterance_s, 120.0));
+  }
+};
+
+SpeechEngine::SpeechEngine(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+SpeechEngine::SpeechEngine(SpeechEngine&&) noexcept = default;
+SpeechEngine& SpeechEngine::operator=(SpeechEngine&&) noexcept = default;
+SpeechEngine::~SpeechEngine() = default;
+
+bool SpeechEngine::internal_alignment_available() const { return impl_->internal_ok; }
+const SpeechConfig& SpeechEngine::config() const { return impl_->cfg; }
+
+Result<SpeechEngine> SpeechEngine::create(SpeechConfig config) {
+  return capture([&]() -> SpeechEngine {
+    static std::once_flag once;
+    std::call_once(once, [] {
+      err_set_logfp(nullptr);  // also silences the configuration dump, which bypasses the callback
+      err_set_callback(ps_log, nullptr);
+    });
+    auto impl = std::make_unique<Impl>();
+    impl->cfg = config;
+    impl->dir = config.model_dir.empty() ? default_model_dir() : config.model_dir;
+    for (const char* f : {"en-us", "en-us.lm.bin", "en-us-phone.lm.bin", "cmudict-en-us.dict"}) {
+      if (!fs::exists(impl->dir / f))
+        fail(ErrorCode::not_found, std::string("PocketSphinx model file missing: ") + f, (impl->dir / f).string());
+    }
+    if (config.max_utterance_s < 2.0 || config.max_utterance_s > 300.0)
+      fail(ErrorCode::invalid_argument, "max_utterance_s must be in [2, 300]");
+    auto lex = Lexicon::load(impl->dir / "cmudict-en-us.dict");
+    if (!lex) throw Exception(lex.error());
+    impl->lexicon = std::move(lex.value());
+    auto d = impl->make_decoders();
+    impl->internal_ok = d->internal_ok;
+    impl->give(std::move(d));
+    return SpeechEngine(std::move(impl));
+  });
+}
+
+Result<Alignment> SpeechEngine::decode_phones(const AudioClip& clip) {
+  return capture([&]() -> Alignment {
+    if (clip.samples.empty()) fail(ErrorCode::invalid_data, "the audio holds no samples");
+    auto utts = impl_->pieces_of(clip);
+    auto pieces = impl_->run_pieces(clip, utts, [&](Decoders& d, const std::vector<int16_t>& pcm, std::size_t) {
+      return impl_->phones(d, pcm, nullptr);
+    });
+    return impl_->merge(clip, utts, pieces);
+  });
+}
+
+Result<Alignment> SpeechEngine::recognize(const AudioClip& clip) {
+  return capture([&]() -> Alignment {
+    if (clip.samples.empty()) fail(ErrorCode::invalid_data, "the audio holds no samples");
+    auto utts = impl_->pieces_of(clip);
+    auto pieces = impl_->run_pieces(clip, utts, [&](Decoders& d, const std::vector<int16_t>& pcm, std::size_t) {
+      return impl_->recognize(d, pcm);
+    });
+    return impl_->merge(clip, utts, pieces);
+  });
+}
+
+Result<Alignment> SpeechEngine::align_transcript(const AudioClip& clip, std::string_view text, AlignReport* report) {
+  return capture([&]() -> Alignment {
+    AlignReport local;
+    AlignReport& rep = report ? *report : local;
+    rep = AlignReport{};
+    if (clip.samples.empty()) fail(ErrorCode::invalid_data, "the audio holds no samples");
+    std::vector<std::string> words = normalize_text(text, &rep.warnings);
+    if (words.empty()) fail(ErrorCode::invalid_argument, "the script has no words to align");
+    if (clip.duration() > impl_->cfg.max_utterance_s) {
+      // TODO-free rule: a long script cannot be split reliably without anchors; say so and recognise.
+      std::string msg = fmt::format("audio of {:.0f} s is longer than the {:.0f} s one script can be aligned to at once; "
+                                    "using recognition instead", clip.duration(), impl_->cfg.max_utterance_s);
+      log::warn("{}", msg);
+      rep.warnings.push_back(msg);
+      rep.used_recognition = true;
+      rep.route = "recognition";
+      auto r = recognize(clip);
+      if (!r) throw Exception(r.error());
+      return std::move(r.value());
+    }
+    if (!Impl::audible(clip, 0, clip.samples.size())) {
+      rep.script_mismatch = true;
+      rep.used_recognition = true;
+      rep.route = "recognition";
+      std::string msg = "the audio is silent: nothing to align the script to";
+      log::warn("{}", msg);
+      rep.warnings.push_back(msg);
+      return impl_->silence(clip);
+    }
+    Utterance whole{0, clip.samples.size()};
+    std::vector<Utterance> utts{whole};
+    Impl::TranscriptResult tr;
+    auto pieces = impl_->run_pieces(clip, utts, [&](Decoders& d, const std::vector<int16_t>& pcm, std::size_t) {
+      auto sw = impl_->prepare(d, words, &rep);
+      if (sw.empty()) fail(ErrorCode::invalid_argument, "no word of the script can be pronounced");
+      tr = impl_->transcript(d, sw, pcm);
+      return tr.piece;
+    });
+    rep.score_gap_per_frame = tr.gap;
+    rep.route = tr.route;
+    if (!tr.aligned || tr.gap > impl_->cfg.mismatch_per_frame) {
+      rep.script_mismatch = true;
+      rep.used_recognition = true;
+      std::string msg = tr.aligned
+                            ? fmt::format("the script does not match the audio (alignment scores {:.0f}/frame below free "
+                                          "phone decoding); using recognition instead", tr.gap)
+                            : std::string("the script cannot be aligned to the audio; using recognition instead");
+      log::warn("{}", msg);
+      rep.warnings.push_back(msg);
+      rep.route = "recognition";
+      auto r = recognize(clip);
+      if (!r) throw Exception(r.error());
+      return std::move(r.value());
+    }
+    return impl_->merge(clip, utts, pieces);
+  });
+}
+
+}  // namespace persona

@@ -1,0 +1,94 @@
+// Pronunciations: cmudict first, flite's lexicon + letter-to-sound rules for the rest.
+#include <flite.h>
+
+#include <cctype>
+#include <fstream>
+#include <mutex>
+#include <sstream>
+#include <unordered_map>
+
+#include "persona/core/log.h"
+#include "persona/tracker/phones.h"
+#include "persona/tracker/speech.h"
+
+extern "C" cst_lexicon* cmu_lex_init(void);
+
+namespace persona {
+
+struct Lexicon::Words : std::unordered_map<std::string, std::vector<std::string>> {};
+
+std::size_t Lexicon::size() const { return words_ ? words_->size() : 0; }
+
+Result<Lexicon> Lexicon::load(const std::filesystem::path& cmudict) {
+  return capture([&]() -> Lexicon {
+    std::ifstream in(cmudict);
+    if (!in) fail(ErrorCode::not_found, "cannot open the pronunciation dictionary", cmudict.string());
+    auto words = std::make_shared<Words>();
+    words->reserve(140000);
+    std::string line;
+    while (std::getline(in, line)) {
+      if (line.empty() || line[0] == '#' || line[0] == ';') continue;
+      std::istringstream ls(line);
+      std::string w;
+      ls >> w;
+      if (w.find('(') != std::string::npos) continue;  // alternates: the first pronunciation is used
+      std::vector<std::string> phones;
+      std::string p;
+      while (ls >> p) {
+        auto idx = phone_index(p);
+        if (idx && *idx != kSilence) phones.emplace_back(kPhoneNames[*idx]);
+      }
+      if (!phones.empty()) words->emplace(std::move(w), std::move(phones));
+    }
+    if (words->empty()) fail(ErrorCode::invalid_data, "the pronunciation dictionary is empty", cmudict.string());
+    Lexicon lex;
+    lex.words_ = std::move(words);
+    return lex;
+  });
+}
+
+bool Lexicon::contains(std::string_view word) const {
+  return words_ && words_->count(std::string(word)) > 0;
+}
+
+Pronunciation Lexicon::pronounce(std::string_view word) const {
+  Pronunciation p;
+  if (words_) {
+    auto it = words_->find(std::string(word));
+    if (it != words_->end()) {
+      p.phones = it->second;
+      return p;
+    }
+  }
+  p.phones = flite_pronounce(word);
+  p.from_lts = true;
+  return p;
+}
+
+std::vector<std::string> flite_pronounce(std::string_view word) {
+  // flite's lexicon is global state and not documented as thread-safe.
+  static std::mutex mutex;
+  static cst_lexicon* lex = nullptr;
+  std::lock_guard lock(mutex);
+  if (!lex) {
+    flite_init();
+    lex = cmu_lex_init();
+  }
+  std::string w;
+  for (char c : word)
+    if (std::isalpha(static_cast<unsigned char>(c)) || c == '\'') w += static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  std::vector<std::string> phones;
+  if (w.empty() || !lex) return phones;
+  cst_val* v = lex_lookup(lex, w.c_str(), nullptr, nullptr);
+  for (const cst_val* p = v; p; p = val_cdr(p)) {
+    std::string ph = val_string(val_car(p));
+    if (ph.rfind("ax", 0) == 0) ph = "ah";  // flite's schwa
+    if (ph == "pau") continue;
+    auto idx = phone_index(ph);
+    if (idx && *idx != kSilence) phones.emplace_back(kPhoneNames[*idx]);
+  }
+  delete_val(v);
+  return phones;
+}
+
+}  // namespace persona

@@ -1,0 +1,140 @@
+// persona_speech_wer: word error rate of recognition mode on a folder of real speech
+// (<dir>/transcripts.tsv "id<TAB>text", <dir>/wav16k/<id>.wav), for the stock pocketsphinx_continuous
+// and for persona with the settings given, in the same run. Prints aggregate figures only.
+//
+//   persona_speech_wer DIR [--stock] [--config NAME lw beam wbeam wip bestpath(0|1) [-arg value]...]...
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <sstream>
+
+#include "persona/core/log.h"
+#include "persona/tracker/audio.h"
+#include "persona/tracker/speech.h"
+
+using namespace persona;
+namespace fs = std::filesystem;
+
+namespace {
+
+std::size_t edit_distance(const std::vector<std::string>& a, const std::vector<std::string>& b) {
+  std::vector<std::size_t> prev(b.size() + 1), cur(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) prev[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    cur[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j)
+      cur[j] = std::min({prev[j] + 1, cur[j - 1] + 1, prev[j - 1] + (a[i - 1] == b[j - 1] ? 0 : 1)});
+    std::swap(prev, cur);
+  }
+  return prev[b.size()];
+}
+
+std::string stock_hyp(const fs::path& wav, const fs::path& model) {
+  std::string cmd = "pocketsphinx_continuous -infile '" + wav.string() + "' -hmm '" + (model / "en-us").string() +
+                    "' -lm '" + (model / "en-us.lm.bin").string() + "' -dict '" +
+                    (model / "cmudict-en-us.dict").string() + "' -logfn /dev/null 2>/dev/null";
+  std::string out;
+  if (FILE* p = popen(cmd.c_str(), "r")) {
+    char buf[4096];
+    while (std::fgets(buf, sizeof(buf), p)) out += std::string(buf) + " ";
+    pclose(p);
+  }
+  return out;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 2) {
+    std::cerr << "usage: persona_speech_wer DIR [--stock] [--config NAME lw beam wbeam wip bestpath [-arg v]...]...\n";
+    return 2;
+  }
+  set_log_level(LogLevel::warn);
+  const fs::path dir = argv[1];
+  bool stock = false;
+  std::vector<std::pair<std::string, SpeechConfig>> configs;
+  for (int i = 2; i < argc; ++i) {
+    std::string a = argv[i];
+    if (a == "--stock") {
+      stock = true;
+    } else if (a == "--config" && i + 6 < argc) {
+      SpeechConfig c;
+      std::string name = argv[++i];
+      c.lm_weight = std::atof(argv[++i]);
+      c.beam = std::atof(argv[++i]);
+      c.wbeam = std::atof(argv[++i]);
+      c.word_insertion_penalty = std::atof(argv[++i]);
+      c.bestpath = std::atoi(argv[++i]) != 0;
+      while (i + 2 < argc && argv[i + 1][0] == '-' && std::string(argv[i + 1]) != "--config" &&
+             std::string(argv[i + 1]) != "--stock") {
+        c.recognizer_args.push_back(argv[++i]);
+        c.recognizer_args.push_back(argv[++i]);
+      }
+      configs.emplace_back(name, c);
+    } else if (a == "--default") {
+      configs.emplace_back("default", SpeechConfig{});
+    }
+  }
+  std::vector<std::pair<std::string, std::string>> items;
+  {
+    std::ifstream in(dir / "transcripts.tsv");
+    std::string line;
+    while (std::getline(in, line)) {
+      auto tab = line.find('\t');
+      if (tab == std::string::npos) continue;
+      items.emplace_back(line.substr(0, tab), line.substr(tab + 1));
+    }
+  }
+  if (items.empty()) {
+    std::cerr << "no transcripts in " << dir << "\n";
+    return 3;
+  }
+  std::vector<AudioClip> clips;
+  std::vector<std::vector<std::string>> refs;
+  double audio_s = 0;
+  for (auto& [id, text] : items) {
+    auto c = load_audio(dir / "wav16k" / (id + ".wav"));
+    if (!c) {
+      std::cerr << c.error().describe() << "\n";
+      return 1;
+    }
+    audio_s += c->duration();
+    clips.push_back(std::move(c.value()));
+    refs.push_back(normalize_text(text));
+  }
+  std::size_t n_ref = 0;
+  for (auto& r : refs) n_ref += r.size();
+  std::printf("%zu files, %.1f s of audio, %zu reference words\n", items.size(), audio_s, n_ref);
+  if (stock) {
+    std::size_t err = 0;
+    auto t0 = std::chrono::steady_clock::now();
+    for (std::size_t i = 0; i < items.size(); ++i)
+      err += edit_distance(refs[i], normalize_text(stock_hyp(dir / "wav16k" / (items[i].first + ".wav"), default_model_dir())));
+    double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    std::printf("stock pocketsphinx_continuous: WER %.1f%% (%zu/%zu), %.1f s wall\n", 100.0 * err / n_ref, err, n_ref, s);
+  }
+  for (auto& [name, cfg] : configs) {
+    cfg.threads = 1;
+    auto e = SpeechEngine::create(cfg);
+    if (!e) {
+      std::cerr << e.error().describe() << "\n";
+      return 1;
+    }
+    std::size_t err = 0;
+    const auto c0 = std::clock();
+    for (std::size_t i = 0; i < clips.size(); ++i) {
+      auto a = e->recognize(clips[i]);
+      std::vector<std::string> hyp;
+      if (a)
+        for (auto& w : a->words) hyp.push_back(w.word);
+      err += edit_distance(refs[i], hyp);
+    }
+    const double cpu = double(std::clock() - c0) / CLOCKS_PER_SEC;
+    std::printf("%s: WER %.1f%% (%zu/%zu), %.3f x real time (CPU, one thread, incl. phone alignment)\n", name.c_str(),
+                100.0 * err / n_ref, err, n_ref, cpu / audio_s);
+    std::fflush(stdout);
+  }
+  return 0;
+}
