@@ -8,7 +8,11 @@
 #include <dlib/image_processing.h>
 #include <dlib/image_processing/frontal_face_detector.h>
 
+#include <cstdlib>
 #include <filesystem>
+#include <fstream>
+
+#include <nlohmann/json.hpp>
 #include <random>
 
 #include "persona/assets/face_model.h"
@@ -171,6 +175,38 @@ INSTANTIATE_TEST_SUITE_P(
                     Case{"blink", 0, 0, {{"eyeBlinkLeft", 1.0f}, {"eyeBlinkRight", 1.0f}}, 0.10},
                     Case{"pucker", 0, 0, {{"mouthPucker", 1.0f}}, 0.10}),
     [](const testing::TestParamInfo<Case>& i) { return std::string(i.param.name); });
+
+}  // namespace
+}  // namespace persona
+
+namespace persona {
+namespace {
+
+// `persona render --landmarks-out` writes the 68 points of the render it makes, in pixels.
+TEST(ReferenceHeadCli, RenderWritesLandmarks) {
+  if (!judge().skip.empty()) GTEST_SKIP() << judge().skip;
+  if (std::string(PERSONA_CLI).empty()) GTEST_SKIP() << "the persona tool is not built";
+  const std::string json = testing::TempDir() + "/reference_head_cli_landmarks.json";
+  const std::string png = testing::TempDir() + "/reference_head_cli.png";
+  std::filesystem::remove(json);
+  const std::string cmd = std::string("\"") + PERSONA_CLI + "\" --log-level warn render --avatar \"" + kHead +
+                          "\" --size 640x480 --out \"" + png + "\" --landmarks-out \"" + json + "\"";
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+  std::ifstream in(json);
+  ASSERT_TRUE(in.good());
+  auto j = nlohmann::json::parse(in);
+  const auto& pts = j.at("landmarks");
+  ASSERT_EQ(pts.size(), 68u);
+  for (const auto& p : pts) {
+    EXPECT_GT(p[0].get<float>(), 0.0f);
+    EXPECT_LT(p[0].get<float>(), 640.0f);
+    EXPECT_GT(p[1].get<float>(), 0.0f);
+    EXPECT_LT(p[1].get<float>(), 480.0f);
+  }
+  EXPECT_LT(pts[36][0].get<float>(), pts[45][0].get<float>());  // subject's right is image left
+  EXPECT_NEAR(pts[30][0].get<float>(), 320.0f, 3.0f);           // frontal: the nose tip is centred
+  EXPECT_LT(pts[27][1].get<float>(), pts[8][1].get<float>());
+}
 
 }  // namespace
 }  // namespace persona
