@@ -90,6 +90,7 @@ TEST_P(ReferenceHeadDlib, DetectsOneFaceAndLandmarksMatch) {
   view.clear_color = {0.45f, 0.5f, 0.55f, 1.0f};
   auto image = j.engine->render_offscreen(j.id, view);
   ASSERT_TRUE(image.ok()) << image.error().describe();
+  EXPECT_EQ(j.engine->validation_counts().total(), 0u) << "Vulkan validation messages (see the log)";
   const std::string out = testing::TempDir() + "/reference_head_" + c.name + ".png";
   ASSERT_TRUE(write_png(out, *image).ok());
 
