@@ -31,6 +31,6 @@ int main(int argc, char** argv) {
   std::size_t verts = 0;
   for (const auto& p : h.parts) verts += p.pos.size();
   log::info("reference head: {} vertices, {} targets; face model: {} identity modes, {} units", verts, kNumArkit,
-            fm.identity.size(), fm.units.size());
+            fm.identity.cols(), fm.units.cols());
   return 0;
 }
