@@ -387,10 +387,38 @@ struct SpeechEngine::Impl {
     return out;
   }
 
+  // Share of the loud 10 ms frames (VAD's rule) that no speech phone of `piece` covers.
+  static double unaligned_share(const std::vector<int16_t>& pcm, const Piece& piece) {
+    const std::size_t n = pcm.size() / 160;
+    if (n == 0) return 0.0;
+    std::vector<float> db(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      double acc = 0;
+      for (std::size_t k = i * 160; k < (i + 1) * 160; ++k) acc += double(pcm[k]) * pcm[k];
+      db[i] = static_cast<float>(10.0 * std::log10(acc / 160.0 / (32768.0 * 32768.0) + 1e-12));
+    }
+    std::vector<float> sorted = db;
+    std::nth_element(sorted.begin(), sorted.begin() + static_cast<std::ptrdiff_t>(n / 10), sorted.end());
+    const VadConfig vad;
+    const double thr = std::max<double>(sorted[n / 10] + vad.threshold_db, vad.min_speech_db);
+    std::vector<char> covered(n, 0);
+    for (const auto& p : piece.phones)
+      for (auto f = static_cast<std::size_t>(std::max(0.0, p.start / kFrame)); f < std::min<double>(n, p.end / kFrame); ++f)
+        covered[f] = 1;
+    std::size_t loud = 0, left = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      if (db[i] <= thr) continue;
+      ++loud;
+      if (!covered[i]) ++left;
+    }
+    return loud ? double(left) / double(loud) : 0.0;
+  }
+
   struct TranscriptResult {
     Piece piece;
     bool aligned = false;
     double gap = 0;
+    double unaligned = 0;
     std::string route;
   };
 
@@ -408,6 +436,7 @@ struct SpeechEngine::Impl {
       return r;
     }
     r.gap = frames > 0 ? double(pscore - gscore) / frames : 0.0;
+    r.unaligned = unaligned_share(pcm, r.piece);
     r.route = "phone-grammar";
     r.aligned = true;
     if (d.internal_ok) {
@@ -671,13 +700,15 @@ Result<Alignment> SpeechEngine::align_transcript(const AudioClip& clip, std::str
       return tr.piece;
     });
     rep.score_gap_per_frame = tr.gap;
+    rep.unaligned_speech = tr.unaligned;
     rep.route = tr.route;
-    if (!tr.aligned || tr.gap > impl_->cfg.mismatch_per_frame) {
+    if (!tr.aligned || tr.gap > impl_->cfg.mismatch_per_frame || tr.unaligned > impl_->cfg.max_unaligned_speech) {
       rep.script_mismatch = true;
       rep.used_recognition = true;
       std::string msg = tr.aligned
                             ? fmt::format("the script does not match the audio (alignment scores {:.0f}/frame below free "
-                                          "phone decoding); using recognition instead", tr.gap)
+                                          "phone decoding, {:.0f}% of the speech left unaligned); using recognition "
+                                          "instead", tr.gap, 100 * tr.unaligned)
                             : std::string("the script cannot be aligned to the audio; using recognition instead");
       log::warn("{}", msg);
       rep.warnings.push_back(msg);

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <ctime>
 #include <algorithm>
 #include <cstdio>
 
@@ -69,6 +70,7 @@ TEST(Speech, TranscriptBoundariesWithin20ms) {
       EXPECT_FALSE(rep.script_mismatch) << text << " gap " << rep.score_gap_per_frame;
       expect_contiguous(*a, clip.duration());
       auto sc = test::score_boundaries(s.phones, a->phones, 0.020);
+      EXPECT_LT(rep.unaligned_speech, 0.1) << text;
       std::printf("%s | %s: %s gap %.0f, %zu/%zu within 20 ms, PER %.3f, offset %+.1f ms\n", voice, text,
                   rep.route.c_str(), rep.score_gap_per_frame, sc.within, sc.boundaries, sc.per(), 1000 * sc.mean_signed);
       total.boundaries += sc.boundaries;
@@ -81,6 +83,29 @@ TEST(Speech, TranscriptBoundariesWithin20ms) {
               100 * total.per());
   EXPECT_GE(total.share(), 0.80);
   EXPECT_LE(total.per(), 0.05);
+}
+
+TEST(Speech, PublicGrammarRouteWhenInternalIsOff) {
+  // The route taken when the layout check fails.
+  SpeechConfig cfg;
+  cfg.internal_alignment = false;
+  auto e = SpeechEngine::create(cfg);
+  ASSERT_TRUE(e) << e.error().describe();
+  EXPECT_FALSE(e->internal_alignment_available());
+  test::BoundaryScore total;
+  for (int k = 0; k < 3; ++k) {
+    auto s = test::speak(kSentences[k]);
+    AudioClip clip = test::to_clip(s);
+    AlignReport rep;
+    auto a = e->align_transcript(clip, kSentences[k], &rep);
+    ASSERT_TRUE(a) << a.error().describe();
+    EXPECT_EQ(rep.route, "phone-grammar");
+    expect_contiguous(*a, clip.duration());
+    auto sc = test::score_boundaries(s.phones, a->phones, 0.020);
+    total.boundaries += sc.boundaries;
+    total.within += sc.within;
+  }
+  EXPECT_GE(total.share(), 0.7);
 }
 
 TEST(Speech, MismatchedScriptIsDetectedAndFallsBack) {
@@ -124,6 +149,42 @@ TEST(Speech, PhoneDecodingGivesPhones) {
   EXPECT_LT(sc.per(), 0.6);
 }
 
+TEST(Speech, RecognitionAndPhoneModesOnFliteSpeech) {
+  // The figures of docs/speech.md for the two modes without a script.
+  test::BoundaryScore rec, ph;
+  double audio = 0, rec_cpu = 0, ph_cpu = 0;
+  auto add = [](test::BoundaryScore& t, const test::BoundaryScore& x) {
+    t.boundaries += x.boundaries;
+    t.within += x.within;
+    t.ref_phones += x.ref_phones;
+    t.errors += x.errors;
+  };
+  for (const char* voice : {"slt", "kal"}) {
+    for (const char* text : kSentences) {
+      auto s = test::speak(text, voice);
+      AudioClip clip = test::to_clip(s);
+      audio += clip.duration();
+      auto c0 = std::clock();
+      auto r = engine().recognize(clip);
+      auto c1 = std::clock();
+      auto p = engine().decode_phones(clip);
+      auto c2 = std::clock();
+      ASSERT_TRUE(r && p);
+      rec_cpu += double(c1 - c0) / CLOCKS_PER_SEC;
+      ph_cpu += double(c2 - c1) / CLOCKS_PER_SEC;
+      add(rec, test::score_boundaries(s.phones, r->phones, 0.020));
+      add(ph, test::score_boundaries(s.phones, p->phones, 0.020));
+    }
+  }
+  std::printf("recognize: PER %.1f%%, %.1f%% of %zu matched boundaries within 20 ms, %.3f x real time (CPU)\n",
+              100 * rec.per(), 100 * rec.share(), rec.boundaries, rec_cpu / audio);
+  std::printf("phones: PER %.1f%%, %.1f%% of %zu matched boundaries within 20 ms, %.3f x real time (CPU)\n",
+              100 * ph.per(), 100 * ph.share(), ph.boundaries, ph_cpu / audio);
+  EXPECT_LT(rec.per(), 0.5);
+  EXPECT_LT(ph.per(), 0.6);
+  EXPECT_LT(rec.per(), ph.per());  // the LM helps
+}
+
 TEST(Speech, PartlyWrongScriptStillAligns) {
   // One word differs: the script still fits the audio closely enough to align.
   auto s = test::speak(kSentences[1]);
@@ -134,6 +195,17 @@ TEST(Speech, PartlyWrongScriptStillAligns) {
   EXPECT_FALSE(rep.used_recognition) << rep.score_gap_per_frame;
   ASSERT_EQ(a->words.size(), 8u);
   EXPECT_EQ(a->words[6].word, "red");
+}
+
+TEST(Speech, ShortScriptForLongSpeechIsAMismatch) {
+  // "hi" fits anything with long silences around it; the unaligned speech gives it away.
+  auto clip = test::to_clip(test::speak(kSentences[0]));
+  AlignReport rep;
+  auto a = engine().align_transcript(clip, "hi", &rep);
+  ASSERT_TRUE(a) << a.error().describe();
+  std::printf("short script: gap %.1f, unaligned %.2f\n", rep.score_gap_per_frame, rep.unaligned_speech);
+  EXPECT_TRUE(rep.script_mismatch);
+  EXPECT_GT(rep.unaligned_speech, 0.5);
 }
 
 TEST(Speech, ScriptWithExtraSentenceIsAMismatch) {

@@ -46,6 +46,8 @@ struct SpeechConfig {
   // A script whose alignment scores this much worse per frame than free phone decoding does not
   // match the audio (log base 1.0001 units / frame; docs/speech.md).
   double mismatch_per_frame = 15.0;
+  // ... or whose phones leave more than this share of the loud (speech) frames as silence.
+  double max_unaligned_speech = 0.35;
 };
 
 // What align_transcript did and found.
@@ -54,6 +56,7 @@ struct AlignReport {
   bool script_mismatch = false;    // the script does not fit the audio
   bool used_recognition = false;   // so the result came from recognition instead
   double score_gap_per_frame = 0;  // alignment vs free phone decoding, per frame (>= 0 is worse)
+  double unaligned_speech = 0;     // share of loud frames the script's phones leave as silence
   std::vector<std::string> lts_words;  // words pronounced by letter-to-sound rules
   std::vector<std::string> warnings;   // everything also logged as a warning
 };
