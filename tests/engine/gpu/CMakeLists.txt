@@ -4,7 +4,7 @@ set(_gpu_test_defs
   PERSONA_TEST_OUTPUT_DIR="${CMAKE_CURRENT_BINARY_DIR}/image-output")
 
 persona_add_test(engine_gpu_tests
-  SOURCES engine_test.cpp deform_test.cpp image_test.cpp host_device_test.cpp image_compare.cpp
+  SOURCES engine_test.cpp deform_test.cpp image_test.cpp host_device_test.cpp image_compare.cpp corpus_render_test.cpp
   LIBS persona::engine persona::test_support PkgConfig::STB
   LABELS vulkan)
 if(TARGET engine_gpu_tests)
@@ -20,6 +20,7 @@ persona_add_test(engine_gpu_missing_device_tests
 
 # The CLI commands end to end (exit code 0 and a PNG written; exit codes of failures: command.h).
 if(TARGET persona)
+  target_compile_definitions(engine_gpu_tests PRIVATE PERSONA_CLI_PATH="$<TARGET_FILE:persona>")  # corpus_render_test
   set(_cli_dir ${CMAKE_CURRENT_BINARY_DIR}/cli-output)
   add_test(NAME cli_render_writes_png
     COMMAND ${CMAKE_COMMAND} -E env VK_ICD_FILENAMES=${PERSONA_LAVAPIPE_ICD}
