@@ -1,18 +1,27 @@
-// persona animate: timed phones -> per-frame FACS unit coefficients and ARKit weights (JSON or CSV).
-// The phones come from a saved alignment (`persona align --out`), so no recogniser is needed here.
+// persona animate: speech (or a saved alignment) -> per-frame FACS unit coefficients and ARKit weights,
+// as JSON or CSV. With --audio the phones come from the speech stage (known script with --text or
+// --text-file, else recognition); with --alignment from a file `persona align` wrote.
 #include <cmath>
+#include <fstream>
+#include <sstream>
 #include <string>
 
 #include "command.h"
 #include "persona/core/log.h"
 #include "persona/tracker/animation.h"
 #include "persona/tracker/animation_io.h"
+#include "persona/tracker/audio.h"
 #include "persona/tracker/phoneme_map.h"
+#include "persona/tracker/speech.h"
 
 namespace persona::cli {
 namespace {
 
 struct AnimateOptions {
+  std::string audio;
+  std::string text;
+  std::string text_file;
+  std::string mode;
   std::string alignment;
   std::string out;
   std::string phoneme_map = std::string(PERSONA_ASSETS_DIR) + "/phoneme_map/phone_to_units.json";
@@ -22,30 +31,59 @@ struct AnimateOptions {
   double w_smooth = 10.0;
 };
 
+int fail_with(const Error& e) {
+  log::error("{}", e.describe());
+  return exit_code_for(e);
+}
+
+// Phones from the audio through the speech stage; the duration is the audio's.
+Result<Alignment> align_audio(const AnimateOptions& o, double& duration) {
+  auto clip = load_audio(o.audio);
+  if (!clip) return clip.error();
+  duration = clip->duration();
+  std::string text = o.text;
+  if (!o.text_file.empty()) {
+    std::ifstream in(o.text_file, std::ios::binary);
+    if (!in) return Error{ErrorCode::not_found, "cannot open the text file", o.text_file};
+    std::ostringstream ss;
+    ss << in.rdbuf();
+    text = ss.str();
+  }
+  std::string mode = o.mode.empty() ? (text.empty() ? "recognize" : "transcript") : o.mode;
+  if (mode == "transcript" && text.empty())
+    return Error{ErrorCode::invalid_argument, "--mode transcript needs --text or --text-file", "animate"};
+  auto engine = SpeechEngine::create();
+  if (!engine) return engine.error();
+  if (mode == "transcript") {
+    AlignReport report;
+    auto a = engine->align_transcript(clip.value(), text, &report);
+    if (a && report.used_recognition) log::warn("animate: the script does not match the audio; used recognition");
+    return a;
+  }
+  if (mode == "recognize") return engine->recognize(clip.value());
+  if (mode == "phones") return engine->decode_phones(clip.value());
+  return Error{ErrorCode::invalid_argument, "unknown --mode '" + mode + "' (transcript, recognize, phones)", "animate"};
+}
+
 int run_animate(const AnimateOptions& o) {
+  if (o.audio.empty() == o.alignment.empty()) {
+    log::error("animate: give exactly one of --audio and --alignment");
+    return kUsage;
+  }
   auto map = animation::load_phoneme_map(o.phoneme_map);
-  if (!map) {
-    log::error("{}", map.error().describe());
-    return exit_code_for(map.error());
-  }
-  auto alignment = animation::read_alignment_json(o.alignment);
-  if (!alignment) {
-    log::error("{}", alignment.error().describe());
-    return exit_code_for(alignment.error());
-  }
+  if (!map) return fail_with(map.error());
+  double duration = o.duration;
+  double audio_duration = -1.0;
+  auto alignment = o.audio.empty() ? animation::read_alignment_json(o.alignment) : align_audio(o, audio_duration);
+  if (!alignment) return fail_with(alignment.error());
+  if (duration < 0) duration = audio_duration;
   animation::AnimationConfig cfg;
   cfg.fps = o.fps;
   cfg.w_phoneme = o.w_phoneme;
   cfg.w_smooth = o.w_smooth;
-  auto frames = animation::animate(alignment.value(), map.value(), cfg, o.duration);
-  if (!frames) {
-    log::error("{}", frames.error().describe());
-    return exit_code_for(frames.error());
-  }
-  if (auto w = animation::write_frames(o.out, frames.value(), o.fps); !w) {
-    log::error("{}", w.error().describe());
-    return exit_code_for(w.error());
-  }
+  auto frames = animation::animate(alignment.value(), map.value(), cfg, duration);
+  if (!frames) return fail_with(frames.error());
+  if (auto w = animation::write_frames(o.out, frames.value(), o.fps); !w) return fail_with(w.error());
   log::info("animate: {} phones -> {} frames at {} fps -> {}", alignment->phones.size(), frames->size(), o.fps, o.out);
   return kOk;
 }
@@ -53,14 +91,23 @@ int run_animate(const AnimateOptions& o) {
 }  // namespace
 
 PERSONA_COMMAND(
-    "animate", "Per-frame blendshape coefficients (46 FACS units + 52 ARKit) from timed phones",
+    "animate", "Per-frame blendshape coefficients (46 FACS units + 52 ARKit) from speech or timed phones",
     [](CLI::App& sub) -> std::function<int()> {
       auto o = std::make_shared<AnimateOptions>();
-      sub.add_option("--alignment", o->alignment, "alignment JSON written by `persona align`")
-          ->required();
+      auto* audio = sub.add_option("--audio", o->audio, "speech audio (WAV, FLAC, Ogg, ...)");
+      auto* text = sub.add_option("--text", o->text, "the script spoken in the audio");
+      auto* text_file = sub.add_option("--text-file", o->text_file, "... read from a file");
+      text->excludes(text_file);
+      text->needs(audio);
+      text_file->needs(audio);
+      sub.add_option("--mode", o->mode, "transcript (default with a script), recognize (default without), phones")
+          ->check(CLI::IsMember({"transcript", "recognize", "phones"}))
+          ->needs(audio);
+      sub.add_option("--alignment", o->alignment, "alignment JSON written by `persona align`, instead of --audio")
+          ->excludes(audio);
       sub.add_option("--out", o->out, "output file, .json or .csv")->required();
       sub.add_option("--fps", o->fps, "output frame rate")->check(CLI::Range(1.0, 1000.0))->capture_default_str();
-      sub.add_option("--duration", o->duration, "seconds to cover (default: the alignment's end)");
+      sub.add_option("--duration", o->duration, "seconds to cover (default: the audio's length, or the alignment's end)");
       sub.add_option("--phoneme-map", o->phoneme_map, "phone-to-units table (JSON)")->capture_default_str();
       sub.add_option("--w-phoneme", o->w_phoneme, "weight of the phoneme term")->check(CLI::NonNegativeNumber)->capture_default_str();
       sub.add_option("--w-smooth", o->w_smooth, "weight of the smoothness term")->check(CLI::NonNegativeNumber)->capture_default_str();
