@@ -4,6 +4,7 @@
 // the real-time factor per mode and condition. Results: docs/speech_eval.md.
 // GCC 12 at -O2 reports a false null dereference inside CLI11's inlined string split.
 #pragma GCC diagnostic ignored "-Wnull-dereference"
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -110,6 +111,7 @@ int main(int argc, char** argv) {
   CLI::App app{"persona_speech_eval: phone error rate and boundary accuracy of the speech modes on flite speech"};
   std::string sentences_path = PERSONA_EVAL_SENTENCES;
   std::size_t count = 0;
+  std::size_t first = 0;
   std::string voices = "kal,slt";
   std::string modes = "transcript,recognize,phones";
   std::string conditions = "clean,noisy";
@@ -119,7 +121,8 @@ int main(int argc, char** argv) {
   double tolerance_ms = 20.0;
   std::string level = "info";
   app.add_option("--sentences", sentences_path, "sentence list, one per line")->capture_default_str();
-  app.add_option("--count", count, "use the first N sentences (0: all)");
+  app.add_option("--first", first, "skip the sentences before this index (to split a run)");
+  app.add_option("--count", count, "use N sentences from --first on (0: all)");
   app.add_option("--voices", voices, "flite voices: kal, slt, rms")->capture_default_str();
   app.add_option("--modes", modes, "transcript, recognize, phones (and the references oracle, uniform)")->capture_default_str();
   app.add_option("--conditions", conditions, "clean, noisy")->capture_default_str();
@@ -141,6 +144,7 @@ int main(int argc, char** argv) {
     log::error("{}", sentences.error().describe());
     return 3;
   }
+  sentences->erase(sentences->begin(), sentences->begin() + static_cast<std::ptrdiff_t>(std::min(first, sentences->size())));
   if (count > 0 && count < sentences->size()) sentences->resize(count);
   const auto voice_list = split_list(voices);
   const auto mode_list = split_list(modes);
@@ -172,13 +176,13 @@ int main(int argc, char** argv) {
       for (const auto& cond : cond_list) {
         SynthUtterance u = clean.value();
         if (cond == "noisy") {
-          add_noise(u, snr_db, static_cast<std::uint32_t>(si * 7919 + std::hash<std::string>{}(voice) % 1000));
+          add_noise(u, snr_db, static_cast<std::uint32_t>((first + si) * 7919 + std::hash<std::string>{}(voice) % 1000));
         } else if (cond != "clean") {
           log::error("unknown condition '{}'", cond);
           return 2;
         }
         if (!dump_dir.empty()) {
-          const std::string stem = dump_dir + "/" + voice + "_" + cond + "_" + std::to_string(si);
+          const std::string stem = dump_dir + "/" + voice + "_" + cond + "_" + std::to_string(first + si);
           if (!write_wav(stem + ".wav", u) || !write_truth(stem + ".json", u)) log::warn("cannot write {}", stem);
         }
         for (const auto& mode : mode_list) {
