@@ -2,7 +2,8 @@
 # tracker/audio:     audio files in, 16 kHz mono out, split at pauses
 # tracker/speech:    words and timed phones (PocketSphinx recognition, known-script alignment)
 # tracker/animation: phones -> coarticulated phone vectors -> FACS unit coefficients (matrix M, solver)
-foreach(stage audio speech animation)
+# tracker/synth:     flite speech with exact phone times, and scoring against them (demo, tests, eval)
+foreach(stage audio speech animation synth)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${stage}/CMakeLists.txt)
     add_subdirectory(${stage})
   endif()

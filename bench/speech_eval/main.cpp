@@ -18,8 +18,8 @@
 #include <sndfile.h>
 #include <time.h>
 
-#include "generator.h"
-#include "metrics.h"
+#include "persona/tracker/synth.h"
+#include "persona/tracker/phone_scoring.h"
 #include "persona/core/log.h"
 
 #ifdef PERSONA_EVAL_WITH_SPEECH
@@ -27,7 +27,8 @@
 #endif
 
 using namespace persona;
-using namespace persona::speech_eval;
+using namespace persona::synth;
+using namespace persona::scoring;
 
 namespace {
 

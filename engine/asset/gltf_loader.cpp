@@ -95,9 +95,11 @@ std::shared_ptr<AvatarAsset> load(std::span<const std::uint8_t> bytes, const std
                       : parser.LoadASCIIFromString(&model, &err, &warn, reinterpret_cast<const char*>(bytes.data()), size, dir);
   if (!ok) {
     err = trim(err);
-    // Missing external files are I/O errors; everything else is malformed input.
+    // A missing external file (.bin, image) is a missing file to the user (CLI exit code 3);
+    // everything else is malformed input.
     const bool missing = err.find("File not found") != std::string::npos || err.find("Failed to load external") != std::string::npos;
-    fail(missing ? ErrorCode::io : ErrorCode::invalid_data, err.empty() ? "glTF parse failed" : err, source);
+    if (missing) fail(ErrorCode::not_found, "a file it refers to is missing (" + err + ")", source);
+    fail(ErrorCode::invalid_data, err.empty() ? "glTF parse failed" : err, source);
   }
 
   auto asset = std::make_shared<AvatarAsset>();

@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "command.h"
+#include "persona/tracker/animation_io.h"
 #include "persona/core/log.h"
 #include "persona/tracker/audio.h"
 #include "persona/tracker/speech.h"
@@ -75,12 +76,7 @@ int run_align(const AlignOptions& o) {
             std::chrono::duration<double>(t1 - t0).count(),
             mode == "transcript" ? fmt::format(", route {}", report.route) : std::string());
 
-  nlohmann::json j;
-  j["words"] = nlohmann::json::array();
-  for (const auto& w : result->words)
-    j["words"].push_back({{"word", w.word}, {"start", w.start}, {"end", w.end}, {"confidence", w.confidence}});
-  j["phones"] = nlohmann::json::array();
-  for (const auto& p : result->phones) j["phones"].push_back({{"phone", p.phone}, {"start", p.start}, {"end", p.end}});
+  nlohmann::json j = animation::alignment_to_json(*result);
   if (mode == "transcript") {
     j["report"] = {{"route", report.route}, {"script_mismatch", report.script_mismatch},
                    {"used_recognition", report.used_recognition}, {"lts_words", report.lts_words},

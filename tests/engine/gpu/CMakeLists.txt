@@ -31,7 +31,11 @@ if(TARGET persona)
   add_test(NAME cli_render_missing_avatar_fails
     COMMAND $<TARGET_FILE:persona> render --avatar ${_cli_dir}/does-not-exist.glb --out ${_cli_dir}/x.png)
   set_tests_properties(cli_render_missing_avatar_fails PROPERTIES WILL_FAIL TRUE LABELS cpu)
-  add_test(NAME cli_demo_writes_png
-    COMMAND ${CMAKE_COMMAND} -E env VK_ICD_FILENAMES=${PERSONA_LAVAPIPE_ICD} $<TARGET_FILE:persona> demo --out-dir ${_cli_dir}/demo)
-  set_tests_properties(cli_render_writes_png cli_demo_writes_png PROPERTIES LABELS vulkan)
+  # The main job end to end (speech, alignment, animation, every frame rendered, ffmpeg): it must
+  # exit 0, leave a playable video with an audio and a video stream, and log no validation message.
+  add_test(NAME cli_demo_end_to_end
+    COMMAND sh -c "rm -rf '${_cli_dir}/demo' && $<TARGET_FILE:persona> demo --out-dir '${_cli_dir}/demo' > '${_cli_dir}/demo.log' 2>&1; rc=$?; cat '${_cli_dir}/demo.log'; test $rc -eq 0 && ! grep -q 'vulkan validation' '${_cli_dir}/demo.log' && test -s '${_cli_dir}/demo/demo.png' && test \"$(ffprobe -v error -show_entries stream=codec_type -of csv=p=0 '${_cli_dir}/demo/demo.mp4' | sort | tr '\\n' ' ')\" = 'audio video '")
+  set_tests_properties(cli_demo_end_to_end PROPERTIES
+    ENVIRONMENT "VK_ICD_FILENAMES=${PERSONA_LAVAPIPE_ICD}" ENVIRONMENT_MODIFICATION "PERSONA_VALIDATION=set:1")
+  set_tests_properties(cli_render_writes_png cli_demo_end_to_end PROPERTIES LABELS vulkan)
 endif()

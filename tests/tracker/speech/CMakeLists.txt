@@ -1,5 +1,5 @@
 add_library(persona_flite_speech STATIC flite_speech.cpp)
-target_link_libraries(persona_flite_speech PUBLIC persona::audio persona::flite)
+target_link_libraries(persona_flite_speech PUBLIC persona::audio persona::synth)
 persona_target_defaults(persona_flite_speech)
 
 persona_add_test(speech_test SOURCES speech_test.cpp LIBS persona::speech persona_flite_speech LABELS cpu)

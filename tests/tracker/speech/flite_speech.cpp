@@ -1,49 +1,18 @@
 #include "flite_speech.h"
 
-#include <flite.h>
-
 #include <algorithm>
 #include <cmath>
-#include <mutex>
 #include <stdexcept>
 
-extern "C" cst_voice* register_cmu_us_kal(const char*);
-extern "C" cst_voice* register_cmu_us_slt(const char*);
+#include "persona/tracker/synth.h"
 
 namespace persona::test {
 
 FliteSpeech speak(const std::string& text, const std::string& voice) {
-  static std::mutex mutex;
-  static cst_voice* kal = nullptr;
-  static cst_voice* slt = nullptr;
-  std::lock_guard lock(mutex);
-  if (!kal) {
-    flite_init();
-    kal = register_cmu_us_kal(nullptr);
-    slt = register_cmu_us_slt(nullptr);
-  }
-  cst_voice* v = voice == "kal" ? kal : slt;
-  cst_utterance* u = flite_synth_text(text.c_str(), v);
-  if (!u) throw std::runtime_error("flite failed");
-  cst_wave* w = utt_wave(u);
-  FliteSpeech s;
-  s.rate = w->sample_rate;
-  s.samples.resize(static_cast<std::size_t>(w->num_samples));
-  for (std::size_t i = 0; i < s.samples.size(); ++i) s.samples[i] = w->samples[i] / 32768.0f;
-  double t = 0.0;
-  for (cst_item* it = relation_head(utt_relation(u, "Segment")); it; it = item_next(it)) {
-    std::string name = item_feat_string(it, "name");
-    double end = item_feat_float(it, "end");
-    if (name == "pau") name = "SIL";
-    else if (name == "ax") name = "AH";
-    for (auto& c : name) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
-    if (end <= t) continue;
-    if (name == "SIL" && !s.phones.empty() && s.phones.back().phone == "SIL") s.phones.back().end = end;
-    else s.phones.push_back({name, t, end});
-    t = end;
-  }
-  delete_utterance(u);
-  return s;
+  // At the voice's own rate (kal speaks at 8 kHz, slt at 16 kHz), so the loader's resampling is tested.
+  auto u = synth::synthesize(text, voice == "kal" ? "kal" : "slt", voice == "kal" ? 8000 : 16000);
+  if (!u) throw std::runtime_error(u.error().describe());
+  return FliteSpeech{std::move(u->samples), u->sample_rate, std::move(u->phones)};
 }
 
 AudioClip to_clip(const FliteSpeech& s) {

@@ -78,6 +78,16 @@ Result<Alignment> read_alignment_json(const std::string& path) {
   return parse_alignment_json(text.value(), path);
 }
 
+nlohmann::json alignment_to_json(const Alignment& a) {
+  nlohmann::json j;
+  j["words"] = nlohmann::json::array();
+  for (const auto& w : a.words)
+    j["words"].push_back({{"word", w.word}, {"start", w.start}, {"end", w.end}, {"confidence", w.confidence}});
+  j["phones"] = nlohmann::json::array();
+  for (const auto& p : a.phones) j["phones"].push_back({{"phone", p.phone}, {"start", p.start}, {"end", p.end}});
+  return j;
+}
+
 std::string frames_to_json(const std::vector<FaceState>& frames, double fps) {
   std::string s = "{\n  \"fps\": " + fmt(fps) + ",\n  \"unit_names\": [";
   for (std::size_t i = 0; i < kNumUnits; ++i) s += (i ? ", \"" : "\"") + std::string(unit_names()[i]) + "\"";

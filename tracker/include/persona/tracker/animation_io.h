@@ -10,6 +10,8 @@
 #include <string_view>
 #include <vector>
 
+#include <nlohmann/json_fwd.hpp>
+
 #include "persona/core/error.h"
 #include "persona/core/face_state.h"
 #include "persona/tracker/phones.h"
@@ -18,6 +20,8 @@ namespace persona::animation {
 
 Result<Alignment> parse_alignment_json(std::string_view text, std::string_view source = "alignment");
 Result<Alignment> read_alignment_json(const std::string& path);
+// The alignment as `persona align` writes it (words with confidences, then phones).
+nlohmann::json alignment_to_json(const Alignment& alignment);
 
 std::string frames_to_json(const std::vector<FaceState>& frames, double fps);
 std::string frames_to_csv(const std::vector<FaceState>& frames);

@@ -9,7 +9,7 @@
 #include "persona/core/error.h"
 #include "persona/tracker/phones.h"
 
-namespace persona::speech_eval {
+namespace persona::synth {
 
 struct SynthUtterance {
   std::string text;
@@ -33,4 +33,4 @@ void add_noise(SynthUtterance& u, double snr_db, std::uint32_t seed);
 // Sentences from a text file: one per line, '#' comments and blank lines skipped.
 Result<std::vector<std::string>> read_sentences(const std::string& path);
 
-}  // namespace persona::speech_eval
+}  // namespace persona::synth

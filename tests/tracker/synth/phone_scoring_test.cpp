@@ -1,9 +1,9 @@
 #include <gtest/gtest.h>
 
-#include "metrics.h"
+#include "persona/tracker/phone_scoring.h"
 
 using namespace persona;
-using namespace persona::speech_eval;
+using namespace persona::scoring;
 
 namespace {
 // Contiguous phones from names and durations (ms), starting at 0.
@@ -18,7 +18,7 @@ std::vector<TimedPhone> seq(std::initializer_list<std::pair<const char*, double>
 }
 }  // namespace
 
-TEST(SpeechEvalMetrics, EditPathCountsEachKindOfError) {
+TEST(PhoneScoring, EditPathCountsEachKindOfError) {
   auto p = edit_path({"K", "AE", "T"}, {"K", "AE", "T"});
   EXPECT_EQ(p.matches, 3u);
   EXPECT_EQ(p.substitutions + p.deletions + p.insertions, 0u);
@@ -38,7 +38,7 @@ TEST(SpeechEvalMetrics, EditPathCountsEachKindOfError) {
   EXPECT_EQ(p.deletions, 2u);
 }
 
-TEST(SpeechEvalMetrics, PerIgnoresSilenceAndMapsFlitePhones) {
+TEST(PhoneScoring, PerIgnoresSilenceAndMapsFlitePhones) {
   const auto ref = seq({{"SIL", 100}, {"DH", 50}, {"ax", 60}, {"K", 70}, {"AE", 120}, {"T", 80}, {"pau", 200}});
   const auto hyp = seq({{"SIL", 80}, {"DH", 70}, {"AH0", 60}, {"K", 70}, {"EH", 120}, {"T", 80}, {"SIL", 100}, {"S", 20}});
   const auto s = score_phones(ref, hyp);
@@ -49,7 +49,7 @@ TEST(SpeechEvalMetrics, PerIgnoresSilenceAndMapsFlitePhones) {
   EXPECT_DOUBLE_EQ(s.per(), 2.0 / 5.0);
 }
 
-TEST(SpeechEvalMetrics, BoundaryShareCountsSharedBoundariesOnce) {
+TEST(PhoneScoring, BoundaryShareCountsSharedBoundariesOnce) {
   // Reference: SIL 100, DH 100..150, AH 150..210, SIL. Boundaries: 100, 150, 210 (three, not four).
   const auto ref = seq({{"SIL", 100}, {"DH", 50}, {"AH", 60}, {"SIL", 100}});
   auto s = score_phones(ref, ref);
@@ -67,7 +67,7 @@ TEST(SpeechEvalMetrics, BoundaryShareCountsSharedBoundariesOnce) {
   EXPECT_EQ(score_phones(ref, seq({{"SIL", 125}, {"DH", 25}, {"AH", 60}, {"SIL", 100}})).boundaries_within, 2u);
 }
 
-TEST(SpeechEvalMetrics, DeletedPhonesMissTheirBoundariesButNeighboursStillMatch) {
+TEST(PhoneScoring, DeletedPhonesMissTheirBoundariesButNeighboursStillMatch) {
   const auto ref = seq({{"SIL", 100}, {"K", 50}, {"AE", 100}, {"T", 50}, {"SIL", 100}});
   // AE deleted; K stretched to cover it. Boundaries: 100 (K start), 150 (K/AE), 250 (AE/T), 300 (T end).
   std::vector<TimedPhone> hyp = {{"SIL", 0, 0.1}, {"K", 0.1, 0.25}, {"T", 0.25, 0.3}, {"SIL", 0.3, 0.4}};
@@ -79,7 +79,7 @@ TEST(SpeechEvalMetrics, DeletedPhonesMissTheirBoundariesButNeighboursStillMatch)
   EXPECT_EQ(s.boundaries_within, 3u);
 }
 
-TEST(SpeechEvalMetrics, NonContiguousReferenceCountsBothEdges) {
+TEST(PhoneScoring, NonContiguousReferenceCountsBothEdges) {
   std::vector<TimedPhone> ref = {{"AA", 0.10, 0.20}, {"B", 0.25, 0.30}};
   const auto s = score_phones(ref, ref);
   EXPECT_EQ(s.boundaries, 4u);

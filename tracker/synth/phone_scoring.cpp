@@ -1,11 +1,11 @@
-#include "metrics.h"
+#include "persona/tracker/phone_scoring.h"
 
 #include <algorithm>
 #include <cctype>
 #include <cmath>
 #include <limits>
 
-namespace persona::speech_eval {
+namespace persona::scoring {
 
 std::string canonical_phone(std::string_view name) {
   std::string p;
@@ -128,4 +128,4 @@ PhoneScore score_phones(const std::vector<TimedPhone>& ref_in, const std::vector
   return s;
 }
 
-}  // namespace persona::speech_eval
+}  // namespace persona::scoring

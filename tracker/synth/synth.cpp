@@ -1,4 +1,4 @@
-#include "generator.h"
+#include "persona/tracker/synth.h"
 
 #include <algorithm>
 #include <cmath>
@@ -6,7 +6,7 @@
 #include <mutex>
 #include <random>
 
-#include "metrics.h"
+#include "persona/tracker/phone_scoring.h"
 
 extern "C" {
 #include <flite.h>
@@ -15,7 +15,7 @@ cst_voice* register_cmu_us_slt(const char* voxdir);
 cst_voice* register_cmu_us_rms(const char* voxdir);
 }
 
-namespace persona::speech_eval {
+namespace persona::synth {
 namespace {
 
 cst_voice* voice_for(std::string_view name) {
@@ -45,6 +45,9 @@ Result<SynthUtterance> synthesize(std::string_view text, std::string_view voice,
   cst_voice* v = voice_for(voice);
   if (!v) return Error{ErrorCode::not_found, "unknown flite voice '" + std::string(voice) + "' (kal, slt, rms)", "flite"};
   const std::string t(text);
+  // flite keeps global state: one synthesis at a time.
+  static std::mutex synth_mutex;
+  std::lock_guard lock(synth_mutex);
   cst_utterance* utt = flite_synth_text(t.c_str(), v);
   if (!utt) return Error{ErrorCode::internal, "flite could not synthesise the text", t};
   SynthUtterance out;
@@ -68,7 +71,7 @@ Result<SynthUtterance> synthesize(std::string_view text, std::string_view voice,
     const std::string name = item_feat_string(seg, "name");
     const double end = item_feat_float(seg, "end");
     if (end <= prev_end) continue;
-    std::string p = canonical_phone(name);
+    std::string p = scoring::canonical_phone(name);
     if (p.empty()) p = "SIL";
     if (!out.phones.empty() && p == "SIL" && out.phones.back().phone == "SIL") {
       out.phones.back().end = end;
@@ -122,4 +125,4 @@ Result<std::vector<std::string>> read_sentences(const std::string& path) {
   return out;
 }
 
-}  // namespace persona::speech_eval
+}  // namespace persona::synth

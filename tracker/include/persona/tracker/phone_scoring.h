@@ -8,7 +8,7 @@
 
 #include "persona/tracker/phones.h"
 
-namespace persona::speech_eval {
+namespace persona::scoring {
 
 // Phones without silence, upper case, stress removed; "ax" -> AH (flite), "pau"/"sil"/"sp" dropped.
 std::vector<TimedPhone> speech_phones(const std::vector<TimedPhone>& phones);
@@ -47,4 +47,4 @@ struct PhoneScore {
 PhoneScore score_phones(const std::vector<TimedPhone>& ref, const std::vector<TimedPhone>& hyp,
                         double tolerance_s = 0.020);
 
-}  // namespace persona::speech_eval
+}  // namespace persona::scoring

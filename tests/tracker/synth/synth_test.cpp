@@ -3,15 +3,16 @@
 #include <algorithm>
 #include <cmath>
 
-#include "generator.h"
-#include "metrics.h"
+#include "persona/tracker/synth.h"
+#include "persona/tracker/phone_scoring.h"
 #include "persona/tracker/animation.h"
 #include "persona/tracker/phoneme_map.h"
 
 using namespace persona;
-using namespace persona::speech_eval;
+using namespace persona::synth;
+using namespace persona::scoring;
 
-TEST(SpeechEvalGenerator, FliteGivesContiguousCmuPhonesCoveringTheAudio) {
+TEST(Synth, FliteGivesContiguousCmuPhonesCoveringTheAudio) {
   for (const char* voice : {"kal", "slt"}) {
     auto u = synthesize("The cat sat on the mat.", voice, 16000);
     ASSERT_TRUE(u.ok()) << u.error().describe();
@@ -50,7 +51,7 @@ TEST(SpeechEvalGenerator, FliteGivesContiguousCmuPhonesCoveringTheAudio) {
   EXPECT_FALSE(synthesize("hello", "nobody").ok());
 }
 
-TEST(SpeechEvalGenerator, NoiseHitsTheRequestedSnr) {
+TEST(Synth, NoiseHitsTheRequestedSnr) {
   auto clean = synthesize("A cold wind blew across the frozen lake.", "slt").value();
   auto noisy = clean;
   add_noise(noisy, 20.0, 42);
@@ -74,7 +75,7 @@ TEST(SpeechEvalGenerator, NoiseHitsTheRequestedSnr) {
 
 // On flite's own phone timings (real durations, down to ~35 ms), every bilabial and labiodental
 // reaches most of its shape inside its interval at 30 fps, despite the smoothing term.
-TEST(SpeechEvalGenerator, ClosuresAreReachedOnSyntheticSpeechTimings) {
+TEST(Synth, ClosuresAreReachedOnSyntheticSpeechTimings) {
   const auto map = animation::load_phoneme_map(std::string(PERSONA_ASSETS_DIR) + "/phoneme_map/phone_to_units.json").value();
   const char* sentences[] = {"She packed two sandwiches and an apple for lunch.", "The baker sold fresh bread every morning at six.",
                              "My sister plays the violin in the school band.", "Bright stars filled the sky over the desert.",
