@@ -16,7 +16,7 @@
 namespace persona::cli {
 
 std::string default_avatar_path() {
-  return std::string(PERSONA_ASSIMP_MODELS_DIR) + "/glTF2/glTF-Sample-Models/AnimatedMorphCube-glTF/AnimatedMorphCube.gltf";
+  return std::string(PERSONA_ASSETS_BUILD_DIR) + "/reference_head.glb";
 }
 
 int render_to_png(const RenderRequest& r) {
@@ -150,7 +150,7 @@ PERSONA_COMMAND(
     "render", "Render an avatar at given morph weights to a PNG (offscreen, Vulkan)",
     [](CLI::App& sub) -> std::function<int()> {
       auto o = std::make_shared<RenderOptions>();
-      sub.add_option("--avatar", o->avatar, "glTF 2.0 avatar (.gltf/.glb); default: AnimatedMorphCube");
+      sub.add_option("--avatar", o->avatar, "glTF 2.0 avatar (.gltf/.glb); default: the generated reference head");
       sub.add_option("--weights", o->weights, "morph weights by target name: name=value,name=value");
       sub.add_option("--weights-json", o->weights_json, "JSON object of target name -> weight (--weights wins)");
       sub.add_option("--yaw", o->yaw, "orbit yaw in degrees (positive: camera towards +X)")->capture_default_str();

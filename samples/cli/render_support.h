@@ -8,7 +8,7 @@
 
 namespace persona::cli {
 
-// The avatar rendered when none is given (until the bundled reference head replaces it).
+// The avatar rendered when none is given: the reference head the build generates.
 std::string default_avatar_path();
 
 struct RenderRequest {

@@ -24,7 +24,8 @@ if(TARGET persona)
   set(_cli_dir ${CMAKE_CURRENT_BINARY_DIR}/cli-output)
   add_test(NAME cli_render_writes_png
     COMMAND ${CMAKE_COMMAND} -E env VK_ICD_FILENAMES=${PERSONA_LAVAPIPE_ICD}
-            $<TARGET_FILE:persona> render --size 96x64 --yaw 30 --weights target0=0.5,nosuchtarget=1
+            $<TARGET_FILE:persona> render --avatar ${PERSONA_ASSIMP_MODELS_DIR}/glTF2/glTF-Sample-Models/AnimatedMorphCube-glTF/AnimatedMorphCube.gltf
+            --size 96x64 --yaw 30 --weights target0=0.5,nosuchtarget=1
             --out ${_cli_dir}/render.png)
   add_test(NAME cli_render_png_exists COMMAND ${CMAKE_COMMAND} -E md5sum ${_cli_dir}/render.png)
   set_tests_properties(cli_render_png_exists PROPERTIES DEPENDS cli_render_writes_png LABELS vulkan)
