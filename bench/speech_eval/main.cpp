@@ -15,16 +15,16 @@
 #include <vector>
 
 #include <CLI/CLI.hpp>
-#include <sndfile.h>
+#include <nlohmann/json.hpp>
 #include <time.h>
 
 #include "persona/tracker/synth.h"
 #include "persona/tracker/phone_scoring.h"
 #include "persona/core/log.h"
+#include "persona/tracker/animation_io.h"
+#include "persona/tracker/audio.h"
 
-#ifdef PERSONA_EVAL_WITH_SPEECH
 #include "persona/tracker/speech.h"
-#endif
 
 using namespace persona;
 using namespace persona::synth;
@@ -70,29 +70,14 @@ std::vector<TimedPhone> uniform_baseline(const std::vector<TimedPhone>& truth) {
   return out;
 }
 
-bool write_wav(const std::string& path, const SynthUtterance& u) {
-  SF_INFO info{};
-  info.samplerate = u.sample_rate;
-  info.channels = 1;
-  info.format = SF_FORMAT_WAV | SF_FORMAT_PCM_16;
-  SNDFILE* f = sf_open(path.c_str(), SFM_WRITE, &info);
-  if (!f) return false;
-  const auto n = static_cast<sf_count_t>(u.samples.size());
-  const bool ok = sf_write_float(f, u.samples.data(), n) == n;
-  sf_close(f);
-  return ok;
-}
-
 bool write_truth(const std::string& path, const SynthUtterance& u) {
+  Alignment truth;
+  truth.phones = u.phones;
+  nlohmann::json j = animation::alignment_to_json(truth);
+  j["text"] = u.text;
+  j["voice"] = u.voice;
   std::ofstream out(path);
-  out << "{\"text\": \"" << u.text << "\", \"voice\": \"" << u.voice << "\", \"words\": [], \"phones\": [";
-  for (std::size_t i = 0; i < u.phones.size(); ++i) {
-    char buf[160];
-    std::snprintf(buf, sizeof buf, "%s{\"phone\": \"%s\", \"start\": %.4f, \"end\": %.4f}", i ? ", " : "",
-                  u.phones[i].phone.c_str(), u.phones[i].start, u.phones[i].end);
-    out << buf;
-  }
-  out << "]}\n";
+  out << j.dump(1) << '\n';
   return static_cast<bool>(out);
 }
 
@@ -152,7 +137,6 @@ int main(int argc, char** argv) {
   const auto cond_list = split_list(conditions);
   if (!dump_dir.empty()) std::filesystem::create_directories(dump_dir);
 
-#ifdef PERSONA_EVAL_WITH_SPEECH
   SpeechConfig sc;
   sc.threads = 1;  // the real-time factor is per core
   auto engine = SpeechEngine::create(sc);
@@ -160,7 +144,6 @@ int main(int argc, char** argv) {
     log::error("{}", engine.error().describe());
     return 3;
   }
-#endif
 
   std::map<std::pair<std::string, std::string>, Tally> tallies;
   std::map<std::tuple<std::string, std::string, std::string>, Tally> per_voice;
@@ -184,7 +167,7 @@ int main(int argc, char** argv) {
         }
         if (!dump_dir.empty()) {
           const std::string stem = dump_dir + "/" + voice + "_" + cond + "_" + std::to_string(first + si);
-          if (!write_wav(stem + ".wav", u) || !write_truth(stem + ".json", u)) log::warn("cannot write {}", stem);
+          if (!save_wav(stem + ".wav", u.samples, u.sample_rate) || !write_truth(stem + ".json", u)) log::warn("cannot write {}", stem);
         }
         for (const auto& mode : mode_list) {
           std::vector<TimedPhone> hyp;
@@ -196,7 +179,6 @@ int main(int argc, char** argv) {
           } else if (mode == "uniform") {
             hyp = uniform_baseline(u.phones);
           } else {
-#ifdef PERSONA_EVAL_WITH_SPEECH
             AudioClip clip;
             clip.samples = u.samples;
             clip.sample_rate = u.sample_rate;
@@ -212,10 +194,6 @@ int main(int argc, char** argv) {
               ok = false;
               log::warn("{} on '{}' ({}): {}", mode, u.text, voice, r.error().describe());
             }
-#else
-            log::error("mode '{}' needs persona_speech, which this build does not have", mode);
-            return 2;
-#endif
           }
           const double dt = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
           const double dc = cpu_seconds() - c0;

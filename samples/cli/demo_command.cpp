@@ -2,8 +2,6 @@
 //   flite speaks the bundled line (assets/demo/line.txt) -> align it to its script -> animate the
 //   46 units -> retarget to the reference head's ARKit targets -> render every frame on the GPU ->
 //   ffmpeg muxes frames and speech into out/demo.mp4.
-#include <sndfile.h>
-
 #include <algorithm>
 #include <cctype>
 #include <filesystem>
@@ -49,20 +47,6 @@ Result<std::string> read_text(const fs::path& p) {
   return text;
 }
 
-Result<void> write_wav(const fs::path& p, const std::vector<float>& samples, int rate) {
-  SF_INFO info{};
-  info.samplerate = rate;
-  info.channels = 1;
-  info.format = SF_FORMAT_WAV | SF_FORMAT_PCM_16;
-  SNDFILE* f = sf_open(p.c_str(), SFM_WRITE, &info);
-  if (!f) return Error{ErrorCode::io, sf_strerror(nullptr), p.string()};
-  const auto n = static_cast<sf_count_t>(samples.size());
-  const bool ok = sf_writef_float(f, samples.data(), n) == n;
-  sf_close(f);
-  if (!ok) return Error{ErrorCode::io, "short write", p.string()};
-  return {};
-}
-
 Result<void> write_file(const fs::path& p, const std::string& text) {
   std::ofstream out(p);
   out << text;
@@ -87,10 +71,10 @@ int run_demo(const DemoOptions& o) {
   auto speech = synth::synthesize(*text, o.voice, kSpeechRate);
   if (!speech) return log::error("{}", speech.error().describe()), exit_code_for(speech.error());
   const fs::path wav = out / "demo.wav";
-  if (auto w = write_wav(wav, speech->samples, speech->sample_rate); !w) return log::error("{}", w.error().describe()), kFailed;
+  if (auto w = save_wav(wav, speech->samples, speech->sample_rate); !w) return log::error("{}", w.error().describe()), kFailed;
 
   // 2. Align the script to the audio (known-transcript mode).
-  auto clip = load_audio(wav);
+  auto clip = convert_audio(speech->samples, speech->sample_rate, 1);
   if (!clip) return log::error("{}", clip.error().describe()), exit_code_for(clip.error());
   auto engine_speech = SpeechEngine::create();
   if (!engine_speech) return log::error("{}", engine_speech.error().describe()), exit_code_for(engine_speech.error());

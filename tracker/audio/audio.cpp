@@ -191,4 +191,16 @@ Result<AudioClip> convert_audio(std::span<const float> interleaved, int rate, in
   });
 }
 
+Result<void> save_wav(const std::filesystem::path& path, std::span<const float> mono, int rate) {
+  SF_INFO info{};
+  info.samplerate = rate;
+  info.channels = 1;
+  info.format = SF_FORMAT_WAV | SF_FORMAT_PCM_16;
+  std::unique_ptr<SNDFILE, SndfileCloser> file(sf_open(path.c_str(), SFM_WRITE, &info));
+  if (!file) return Error{ErrorCode::io, std::string("cannot write: ") + sf_strerror(nullptr), path.string()};
+  const auto n = static_cast<sf_count_t>(mono.size());
+  if (sf_write_float(file.get(), mono.data(), n) != n) return Error{ErrorCode::io, "short write", path.string()};
+  return {};
+}
+
 }  // namespace persona

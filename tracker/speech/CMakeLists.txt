@@ -22,5 +22,5 @@ persona_target_defaults(persona_speech)
 
 # Measurement tool for docs/speech.md (recognition WER against stock pocketsphinx_continuous).
 add_executable(persona_speech_wer tools/speech_wer.cpp)
-target_link_libraries(persona_speech_wer PRIVATE persona::speech persona::audio)
+target_link_libraries(persona_speech_wer PRIVATE persona::speech persona::audio persona::synth)
 persona_target_defaults(persona_speech_wer)

@@ -11,16 +11,6 @@
 namespace persona::head {
 namespace {
 
-constexpr float kPi = 3.14159265358979f;
-
-float smoothstep(float e0, float e1, float x) {
-  float t = std::clamp((x - e0) / (e1 - e0), 0.0f, 1.0f);
-  return t * t * (3 - 2 * t);
-}
-float gauss(float x, float y, float cx, float cy, float sx, float sy) {
-  float dx = (x - cx) / sx, dy = (y - cy) / sy;
-  return std::exp(-0.5f * (dx * dx + dy * dy));
-}
 float smax(float a, float b, float k) {
   float h = std::max(k - std::abs(a - b), 0.0f) / k;
   return std::max(a, b) + h * h * k * 0.25f;

@@ -2,7 +2,9 @@
 // The generated reference head, in millimetres while it is built (written out in metres).
 // Axes: x = the subject's left, y = up, z = forward (the face looks along +z); origin between the
 // ear canals.
+#include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -13,6 +15,18 @@
 #include "persona/core/blendshapes.h"
 
 namespace persona::head {
+
+// Field helpers shared by the geometry, shapes, identity and texture generators (millimetres).
+inline constexpr float kPi = 3.14159265358979f;
+inline float smoothstep(float e0, float e1, float x) {
+  const float t = std::clamp((x - e0) / (e1 - e0), 0.0f, 1.0f);
+  return t * t * (3 - 2 * t);
+}
+// Unnormalised 2D Gaussian bump centred at (cx, cy) with widths (sx, sy).
+inline float gauss(float x, float y, float cx, float cy, float sx, float sy) {
+  const float dx = (x - cx) / sx, dy = (y - cy) / sy;
+  return std::exp(-0.5f * (dx * dx + dy * dy));
+}
 
 // Anatomical anchors shared by geometry, texture and shapes (mm).
 inline constexpr float kEyeY = 10.0f;         // eye fissure line (slit row)

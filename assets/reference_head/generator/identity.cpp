@@ -11,14 +11,6 @@
 namespace persona::head {
 namespace {
 
-float smoothstep(float e0, float e1, float x) {
-  float t = std::clamp((x - e0) / (e1 - e0), 0.0f, 1.0f);
-  return t * t * (3 - 2 * t);
-}
-float gauss(float x, float y, float cx, float cy, float sx, float sy) {
-  float dx = (x - cx) / sx, dy = (y - cy) / sy;
-  return std::exp(-0.5f * (dx * dx + dy * dy));
-}
 float front(const glm::vec3& p) { return smoothstep(20.0f, 50.0f, p.z); }
 float sgn(float x) { return x >= 0 ? 1.0f : -1.0f; }
 float mouth_area(const glm::vec3& p) {

@@ -10,16 +10,6 @@
 namespace persona::head {
 namespace {
 
-constexpr float kPi = 3.14159265358979f;
-
-float smoothstep(float e0, float e1, float x) {
-  float t = std::clamp((x - e0) / (e1 - e0), 0.0f, 1.0f);
-  return t * t * (3 - 2 * t);
-}
-float gauss(float x, float y, float cx, float cy, float sx, float sy) {
-  float dx = (x - cx) / sx, dy = (y - cy) / sy;
-  return std::exp(-0.5f * (dx * dx + dy * dy));
-}
 float front(const glm::vec3& p) { return smoothstep(25.0f, 55.0f, p.z); }
 // 1 on side s (+1 = left, +x), fading across the midline.
 float side_mask(const glm::vec3& p, float s, float width = 8.0f) { return smoothstep(-width, width, s * p.x); }

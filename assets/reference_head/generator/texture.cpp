@@ -9,16 +9,6 @@
 namespace persona::head {
 namespace {
 
-constexpr float kPi = 3.14159265358979f;
-
-float smoothstep(float e0, float e1, float x) {
-  float t = std::clamp((x - e0) / (e1 - e0), 0.0f, 1.0f);
-  return t * t * (3 - 2 * t);
-}
-float gauss(float x, float y, float cx, float cy, float sx, float sy) {
-  float dx = (x - cx) / sx, dy = (y - cy) / sy;
-  return std::exp(-0.5f * (dx * dx + dy * dy));
-}
 // Deterministic value noise in [0, 1).
 float hash(int x, int y) {
   std::uint32_t h = std::uint32_t(x) * 374761393u + std::uint32_t(y) * 668265263u;

@@ -29,9 +29,10 @@ if(TARGET persona)
             --out ${_cli_dir}/render.png)
   add_test(NAME cli_render_png_exists COMMAND ${CMAKE_COMMAND} -E md5sum ${_cli_dir}/render.png)
   set_tests_properties(cli_render_png_exists PROPERTIES DEPENDS cli_render_writes_png LABELS vulkan)
+  # A missing avatar is exit code 3 (command.h), not just any failure (a crash would also be non-zero).
   add_test(NAME cli_render_missing_avatar_fails
-    COMMAND $<TARGET_FILE:persona> render --avatar ${_cli_dir}/does-not-exist.glb --out ${_cli_dir}/x.png)
-  set_tests_properties(cli_render_missing_avatar_fails PROPERTIES WILL_FAIL TRUE LABELS cpu)
+    COMMAND sh -c "$<TARGET_FILE:persona> render --avatar '${_cli_dir}/does-not-exist.glb' --out '${_cli_dir}/x.png'; test $? -eq 3")
+  set_tests_properties(cli_render_missing_avatar_fails PROPERTIES LABELS cpu)
   # The main job end to end (speech, alignment, animation, every frame rendered, ffmpeg): it must
   # exit 0, leave a playable video with an audio and a video stream, and log no validation message.
   add_test(NAME cli_demo_end_to_end

@@ -10,7 +10,9 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "persona/tracker/phone_scoring.h"
 #include "persona/tracker/speech.h"
+#include "stock_pocketsphinx.h"
 
 namespace persona {
 namespace {
@@ -153,18 +155,6 @@ TEST(SpeechDev, TranscriptWordBoundariesAgreeWithReferences) {
   EXPECT_GE(double(within) / total, 0.75);
 }
 
-std::size_t edit_distance(const std::vector<std::string>& a, const std::vector<std::string>& b) {
-  std::vector<std::size_t> prev(b.size() + 1), cur(b.size() + 1);
-  for (std::size_t j = 0; j <= b.size(); ++j) prev[j] = j;
-  for (std::size_t i = 1; i <= a.size(); ++i) {
-    cur[0] = i;
-    for (std::size_t j = 1; j <= b.size(); ++j)
-      cur[j] = std::min({prev[j] + 1, cur[j - 1] + 1, prev[j - 1] + (a[i - 1] == b[j - 1] ? 0 : 1)});
-    std::swap(prev, cur);
-  }
-  return prev[b.size()];
-}
-
 TEST(SpeechDev, RecognitionBeatsStockPocketsphinx) {
   if (!fs::exists(kDir / "transcripts.tsv")) GTEST_SKIP() << "no " << kDir << " (shared evaluation data)";
   if (std::system("pocketsphinx_continuous -h >/dev/null 2>&1") == 127) GTEST_SKIP() << "no pocketsphinx_continuous";
@@ -180,17 +170,8 @@ TEST(SpeechDev, RecognitionBeatsStockPocketsphinx) {
     ASSERT_TRUE(a) << a.error().describe();
     std::vector<std::string> hyp;
     for (const auto& w : a->words) hyp.push_back(w.word);
-    err_ours += edit_distance(ref, hyp);
-    std::string cmd = "pocketsphinx_continuous -infile '" + wav.string() + "' -hmm '" + (model / "en-us").string() +
-                      "' -lm '" + (model / "en-us.lm.bin").string() + "' -dict '" +
-                      (model / "cmudict-en-us.dict").string() + "' -logfn /dev/null 2>/dev/null";
-    std::string out;
-    if (FILE* p = popen(cmd.c_str(), "r")) {
-      char buf[4096];
-      while (std::fgets(buf, sizeof(buf), p)) out += std::string(buf) + " ";
-      pclose(p);
-    }
-    err_stock += edit_distance(ref, normalize_text(out));
+    err_ours += scoring::edit_distance(ref, hyp);
+    err_stock += scoring::edit_distance(ref, normalize_text(stock_pocketsphinx_hypothesis(wav, model)));
   }
   std::printf("real speech WER: persona %.1f%% (%zu/%zu), stock pocketsphinx_continuous %.1f%% (%zu/%zu)\n",
               100.0 * err_ours / n_ref, err_ours, n_ref, 100.0 * err_stock / n_ref, err_stock, n_ref);

@@ -12,39 +12,12 @@
 
 #include "persona/core/log.h"
 #include "persona/tracker/audio.h"
+#include "persona/tracker/phone_scoring.h"
 #include "persona/tracker/speech.h"
+#include "stock_pocketsphinx.h"
 
 using namespace persona;
 namespace fs = std::filesystem;
-
-namespace {
-
-std::size_t edit_distance(const std::vector<std::string>& a, const std::vector<std::string>& b) {
-  std::vector<std::size_t> prev(b.size() + 1), cur(b.size() + 1);
-  for (std::size_t j = 0; j <= b.size(); ++j) prev[j] = j;
-  for (std::size_t i = 1; i <= a.size(); ++i) {
-    cur[0] = i;
-    for (std::size_t j = 1; j <= b.size(); ++j)
-      cur[j] = std::min({prev[j] + 1, cur[j - 1] + 1, prev[j - 1] + (a[i - 1] == b[j - 1] ? 0 : 1)});
-    std::swap(prev, cur);
-  }
-  return prev[b.size()];
-}
-
-std::string stock_hyp(const fs::path& wav, const fs::path& model) {
-  std::string cmd = "pocketsphinx_continuous -infile '" + wav.string() + "' -hmm '" + (model / "en-us").string() +
-                    "' -lm '" + (model / "en-us.lm.bin").string() + "' -dict '" +
-                    (model / "cmudict-en-us.dict").string() + "' -logfn /dev/null 2>/dev/null";
-  std::string out;
-  if (FILE* p = popen(cmd.c_str(), "r")) {
-    char buf[4096];
-    while (std::fgets(buf, sizeof(buf), p)) out += std::string(buf) + " ";
-    pclose(p);
-  }
-  return out;
-}
-
-}  // namespace
 
 int main(int argc, char** argv) {
   if (argc < 2) {
@@ -111,7 +84,7 @@ int main(int argc, char** argv) {
     std::size_t err = 0;
     auto t0 = std::chrono::steady_clock::now();
     for (std::size_t i = 0; i < items.size(); ++i)
-      err += edit_distance(refs[i], normalize_text(stock_hyp(dir / "wav16k" / (items[i].first + ".wav"), default_model_dir())));
+      err += scoring::edit_distance(refs[i], normalize_text(stock_pocketsphinx_hypothesis(dir / "wav16k" / (items[i].first + ".wav"), default_model_dir())));
     double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     std::printf("stock pocketsphinx_continuous: WER %.1f%% (%zu/%zu), %.1f s wall\n", 100.0 * err / n_ref, err, n_ref, s);
   }
@@ -129,7 +102,7 @@ int main(int argc, char** argv) {
       std::vector<std::string> hyp;
       if (a)
         for (auto& w : a->words) hyp.push_back(w.word);
-      err += edit_distance(refs[i], hyp);
+      err += scoring::edit_distance(refs[i], hyp);
     }
     const double cpu = double(std::clock() - c0) / CLOCKS_PER_SEC;
     std::printf("%s: WER %.1f%% (%zu/%zu), %.3f x real time (CPU, one thread, incl. phone alignment)\n", name.c_str(),

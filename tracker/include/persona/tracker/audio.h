@@ -36,6 +36,9 @@ Result<AudioClip> load_audio(const std::filesystem::path& path);
 // The same conversion for samples a host already holds (interleaved, any rate).
 Result<AudioClip> convert_audio(std::span<const float> interleaved, int rate, int channels);
 
+// Writes mono samples in [-1, 1] as a 16-bit PCM WAV file.
+Result<void> save_wav(const std::filesystem::path& path, std::span<const float> mono, int rate);
+
 // A stretch of speech between pauses, in samples of the clip and in seconds on its clock.
 struct Utterance {
   std::size_t begin = 0;

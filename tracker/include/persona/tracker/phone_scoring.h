@@ -24,6 +24,12 @@ struct EditPath {
 // Minimum edit path from ref to hyp (unit costs; ties prefer the diagonal).
 EditPath edit_path(const std::vector<std::string>& ref, const std::vector<std::string>& hyp);
 
+// Substitutions + deletions + insertions from ref to hyp (word error counts for WER).
+inline std::size_t edit_distance(const std::vector<std::string>& ref, const std::vector<std::string>& hyp) {
+  const EditPath p = edit_path(ref, hyp);
+  return p.substitutions + p.deletions + p.insertions;
+}
+
 struct PhoneScore {
   std::size_t ref_phones = 0;
   std::size_t errors = 0;  // S + D + I
