@@ -29,7 +29,7 @@ struct Registrar {
   explicit Registrar(Command c) { registry().push_back(std::move(c)); }
 };
 
-// Maps an Error to an exit code (not_found / io on a missing file -> kMissingFile, else kFailed).
+// Maps an Error to an exit code (not_found, e.g. a missing file or model -> kMissingFile, else kFailed).
 int exit_code_for(const Error& e);
 
 }  // namespace persona::cli
