@@ -5,4 +5,6 @@ persona_target_defaults(persona_flite_speech)
 persona_add_test(speech_test SOURCES speech_test.cpp LIBS persona::speech persona_flite_speech LABELS cpu)
 persona_add_test(speech_text_test SOURCES text_test.cpp LIBS persona::speech LABELS cpu)
 persona_add_test(speech_dev_test SOURCES speech_dev_test.cpp LIBS persona::speech persona::synth nlohmann_json::nlohmann_json LABELS shared)
-target_include_directories(speech_dev_test PRIVATE ${PROJECT_SOURCE_DIR}/tracker/speech/tools)
+if(TARGET speech_dev_test)  # not configured in the sanitizer-only build
+  target_include_directories(speech_dev_test PRIVATE ${PROJECT_SOURCE_DIR}/tracker/speech/tools)
+endif()
