@@ -36,9 +36,11 @@ find_library(FLITE_LANG_LIB flite_usenglish REQUIRED)
 find_library(FLITE_KAL_LIB flite_cmu_us_kal REQUIRED)
 find_library(FLITE_SLT_LIB flite_cmu_us_slt REQUIRED)
 find_library(FLITE_RMS_LIB flite_cmu_us_rms REQUIRED)
+find_library(FLITE_KAL16_LIB flite_cmu_us_kal16 REQUIRED)
+find_library(FLITE_AWB_LIB flite_cmu_us_awb REQUIRED)
 add_library(persona_flite INTERFACE)
 target_include_directories(persona_flite SYSTEM INTERFACE ${FLITE_INCLUDE_DIR}/flite)
-target_link_libraries(persona_flite INTERFACE ${FLITE_KAL_LIB} ${FLITE_SLT_LIB} ${FLITE_RMS_LIB}
+target_link_libraries(persona_flite INTERFACE ${FLITE_KAL_LIB} ${FLITE_SLT_LIB} ${FLITE_RMS_LIB} ${FLITE_KAL16_LIB} ${FLITE_AWB_LIB}
                       ${FLITE_LANG_LIB} ${FLITE_LEX_LIB} ${FLITE_LIB} m)
 add_library(persona::flite ALIAS persona_flite)
 

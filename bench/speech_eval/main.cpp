@@ -109,7 +109,7 @@ int main(int argc, char** argv) {
   app.add_option("--sentences", sentences_path, "sentence list, one per line")->capture_default_str();
   app.add_option("--first", first, "skip the sentences before this index (to split a run)");
   app.add_option("--count", count, "use N sentences from --first on (0: all)");
-  app.add_option("--voices", voices, "flite voices: kal, slt, rms")->capture_default_str();
+  app.add_option("--voices", voices, "flite voices: slt, kal16, awb, rms (16 kHz), kal (8 kHz: narrowband)")->capture_default_str();
   app.add_option("--modes", modes, "transcript, recognize, phones (and the references oracle, uniform)")->capture_default_str();
   app.add_option("--conditions", conditions, "clean, noisy")->capture_default_str();
   app.add_option("--snr", snr_db, "noise level of the noisy condition, dB")->capture_default_str();

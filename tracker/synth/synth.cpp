@@ -13,6 +13,8 @@ extern "C" {
 cst_voice* register_cmu_us_kal(const char* voxdir);
 cst_voice* register_cmu_us_slt(const char* voxdir);
 cst_voice* register_cmu_us_rms(const char* voxdir);
+cst_voice* register_cmu_us_kal16(const char* voxdir);
+cst_voice* register_cmu_us_awb(const char* voxdir);
 }
 
 namespace persona::synth {
@@ -23,27 +25,33 @@ cst_voice* voice_for(std::string_view name) {
   static cst_voice* kal = nullptr;
   static cst_voice* slt = nullptr;
   static cst_voice* rms = nullptr;
+  static cst_voice* kal16 = nullptr;
+  static cst_voice* awb = nullptr;
   std::call_once(once, [] {
     flite_init();
     kal = register_cmu_us_kal(nullptr);
     slt = register_cmu_us_slt(nullptr);
     rms = register_cmu_us_rms(nullptr);
+    kal16 = register_cmu_us_kal16(nullptr);
+    awb = register_cmu_us_awb(nullptr);
   });
   if (name == "kal") return kal;
   if (name == "slt") return slt;
   if (name == "rms") return rms;
+  if (name == "kal16") return kal16;
+  if (name == "awb") return awb;
   return nullptr;
 }
 
 }  // namespace
 
-std::vector<std::string> voice_names() { return {"kal", "slt", "rms"}; }
+std::vector<std::string> voice_names() { return {"kal", "slt", "rms", "kal16", "awb"}; }
 
 Result<SynthUtterance> synthesize(std::string_view text, std::string_view voice, int sample_rate) {
   if (sample_rate < 8000 || sample_rate > 96000)
     return Error{ErrorCode::invalid_argument, "sample rate out of range", "flite"};
   cst_voice* v = voice_for(voice);
-  if (!v) return Error{ErrorCode::not_found, "unknown flite voice '" + std::string(voice) + "' (kal, slt, rms)", "flite"};
+  if (!v) return Error{ErrorCode::not_found, "unknown flite voice '" + std::string(voice) + "' (kal, slt, rms, kal16, awb)", "flite"};
   const std::string t(text);
   // flite keeps global state: one synthesis at a time.
   static std::mutex synth_mutex;
