@@ -20,7 +20,8 @@ struct SynthUtterance {
   double duration() const { return static_cast<double>(samples.size()) / sample_rate; }
 };
 
-// The voices linked in: "kal" (cmu_us_kal, diphone), "slt" and "rms" (cmu_us_*, cluster units).
+// The voices linked in: "kal" (cmu_us_kal, diphone, 8 kHz: narrowband once resampled), "kal16" (the
+// same diphone voice at 16 kHz), "slt", "rms" and "awb" (cmu_us_*, cluster units, 16 kHz).
 std::vector<std::string> voice_names();
 
 // Speaks `text` with `voice`, resampled to `sample_rate`. Errors: unknown voice, flite failure.
