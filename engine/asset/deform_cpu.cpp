@@ -152,4 +152,29 @@ std::vector<DeformedInstance> deform_cpu(const AvatarAsset& asset, const AvatarP
   return out;
 }
 
+Bounds world_bounds(const AvatarAsset& asset, const AvatarPose& pose, bool morphed_only) {
+  Bounds b;
+  for (const DeformedInstance& d : deform_cpu(asset, pose)) {
+    const Mesh& mesh = asset.meshes[static_cast<std::size_t>(d.instance.mesh)];
+    for (std::size_t pi = 0; pi < d.primitives.size(); ++pi) {
+      const Primitive& prim = mesh.primitives[pi];
+      const auto& positions = d.primitives[pi].positions;
+      for (std::size_t v = 0; v < positions.size(); ++v) {
+        if (morphed_only) {
+          bool moved = false;
+          for (const MorphTargetDeltas& t : prim.targets) {
+            if (v < t.positions.size() && glm::dot(t.positions[v], t.positions[v]) > 0.0f) {
+              moved = true;
+              break;
+            }
+          }
+          if (!moved) continue;
+        }
+        b.add(glm::vec3(d.model * glm::vec4(positions[v], 1.0f)));
+      }
+    }
+  }
+  return b;
+}
+
 }  // namespace persona

@@ -195,8 +195,10 @@ Result<Camera> Engine::camera_for(AvatarId id, const RenderView& view) const {
     if (view.camera) return *view.camera;
     if (view.width == 0 || view.height == 0) fail(ErrorCode::invalid_argument, "the view has no pixels");
     const GpuAvatar& av = impl_->avatar(id);
-    return orbit_camera(av.bounds_min, av.bounds_max, view.yaw_deg, view.pitch_deg,
-                        static_cast<float>(view.width) / static_cast<float>(view.height));
+    if (view.frame && view.frame->empty()) fail(ErrorCode::invalid_argument, "the view's frame box is empty");
+    const glm::vec3 lo = view.frame ? view.frame->min : av.bounds_min;
+    const glm::vec3 hi = view.frame ? view.frame->max : av.bounds_max;
+    return orbit_camera(lo, hi, view.yaw_deg, view.pitch_deg, static_cast<float>(view.width) / static_cast<float>(view.height));
   });
 }
 

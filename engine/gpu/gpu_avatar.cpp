@@ -137,17 +137,10 @@ std::unique_ptr<GpuAvatar> upload_avatar(const Context& ctx, Allocator& alloc, s
   av->delta_bytes = deltas.size() * sizeof(glm::vec4);
 
   // Rest bounds in world space, for the orbit camera.
-  glm::vec3 lo(std::numeric_limits<float>::max()), hi(-std::numeric_limits<float>::max());
-  for (const DeformedInstance& d : deform_cpu(asset, av->pose))
-    for (const DeformedPrimitive& dp : d.primitives)
-      for (const glm::vec3& p : dp.positions) {
-        glm::vec3 w = glm::vec3(d.model * glm::vec4(p, 1.0f));
-        lo = glm::min(lo, w);
-        hi = glm::max(hi, w);
-      }
-  if (!(lo.x <= hi.x)) fail(ErrorCode::invalid_data, "the avatar has no vertices", asset.source);
-  av->bounds_min = lo;
-  av->bounds_max = hi;
+  const Bounds rest = world_bounds(asset, av->pose);
+  if (rest.empty()) fail(ErrorCode::invalid_data, "the avatar has no vertices", asset.source);
+  av->bounds_min = rest.min;
+  av->bounds_max = rest.max;
 
   // Buffers. Device-local; lavapipe's only heap is host memory anyway.
   const VkBufferUsageFlags texel = VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT;

@@ -114,6 +114,8 @@ int run_demo(const DemoOptions& o) {
   RenderView view;
   view.width = width;
   view.height = height;
+  // Frame the face (what the targets move), not the whole head and neck: the lips are what to watch.
+  if (Bounds face = world_bounds(**asset, AvatarPose::rest(**asset), true); !face.empty()) view.frame = face;
   // The still: the frame where the mouth is widest open.
   const auto widest = std::max_element(frames->begin(), frames->end(), [](const FaceState& a, const FaceState& b) {
     return a.unit(Unit::jawOpen) < b.unit(Unit::jawOpen);

@@ -110,6 +110,22 @@ TEST(DeformCpu, WorldMatricesComposeParentsFirst) {
   expect_near(glm::vec3(w[2] * glm::vec4(0, 0, 0, 1)), glm::vec3(1, 0, 0), 1e-6f, "tip origin");
 }
 
+TEST(WorldBounds, WholeAvatarAndTheMorphedPart) {
+  AvatarAsset a = test::make_test_avatar();  // 5x5 grid over [-1, 1]^2 at z = 0
+  const Bounds all = world_bounds(a, AvatarPose::rest(a));
+  expect_near(all.min, glm::vec3(-1, -1, 0), 1e-6f, "min");
+  expect_near(all.max, glm::vec3(1, 1, 0), 1e-6f, "max");
+  // Keep only eyeBlinkRight, which moves the rows with y > 0 (0.5 and 1).
+  for (int t : {0, 1})
+    for (auto& d : a.meshes[0].primitives[0].targets[static_cast<std::size_t>(t)].positions) d = glm::vec3(0);
+  const Bounds face = world_bounds(a, AvatarPose::rest(a), true);
+  expect_near(face.min, glm::vec3(-1, 0.5f, 0), 1e-6f, "morphed min");
+  expect_near(face.max, glm::vec3(1, 1, 0), 1e-6f, "morphed max");
+  // No target moves anything: empty.
+  for (auto& d : a.meshes[0].primitives[0].targets[2].positions) d = glm::vec3(0);
+  EXPECT_TRUE(world_bounds(a, AvatarPose::rest(a), true).empty());
+}
+
 TEST(NodeTransform, LocalMatrixIsTRS) {
   NodeTransform t;
   t.translation = glm::vec3(1, 2, 3);

@@ -172,6 +172,32 @@ TEST_F(EngineTest, ProjectionMatchesPixels) {
   EXPECT_LT(img->project({0, 1, 0}).y, img->project({0, -1, 0}).y);
 }
 
+TEST_F(EngineTest, FrameBoxIsWhatTheOrbitCameraFrames) {
+  auto id = engine->add_avatar(std::make_shared<AvatarAsset>(make_test_avatar({9, false, false})));
+  ASSERT_TRUE(id.ok());
+  RenderView v;
+  v.width = 200;
+  v.height = 200;
+  v.frame = Bounds{glm::vec3(0.0f, 0.0f, 0.0f), glm::vec3(0.5f, 0.5f, 0.0f)};  // the upper right quarter's inner half
+  auto cam = engine->camera_for(*id, v);
+  ASSERT_TRUE(cam.ok());
+  RenderedImage img;
+  img.width = v.width;
+  img.height = v.height;
+  img.view = cam->view;
+  img.projection = cam->projection;
+  // The box's centre is the image centre, its corners inside the image, filling most of it.
+  const glm::vec3 c = img.project({0.25f, 0.25f, 0.0f});
+  EXPECT_NEAR(c.x, 100.0f, 0.01f);
+  EXPECT_NEAR(c.y, 100.0f, 0.01f);
+  const glm::vec3 lo = img.project({0.0f, 0.0f, 0.0f}), hi = img.project({0.5f, 0.5f, 0.0f});
+  EXPECT_GT(hi.x - lo.x, 100.0f);
+  EXPECT_LT(hi.x - lo.x, 200.0f);
+  EXPECT_GT(lo.y - hi.y, 100.0f);  // +y is up, pixel y down
+  v.frame = Bounds{};
+  EXPECT_EQ(engine->camera_for(*id, v).error().code, ErrorCode::invalid_argument);
+}
+
 TEST_F(EngineTest, RendersAreBitIdentical) {
   auto id = engine->add_avatar(std::make_shared<AvatarAsset>(make_benchmark_avatar(2000, 8)));
   ASSERT_TRUE(id.ok());

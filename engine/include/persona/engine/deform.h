@@ -9,6 +9,7 @@
 //   skinned:  M = sum_j weight_j * joint_matrix[joint_j]         (joint_matrix = world(joint) * IBM)
 //             p' = M * p_morph ;  n' = normalize(mat3(M) * n_morph)   (space: world; model = identity)
 //   else:     p' = p_morph     ;  n' = normalize(n_morph)             (space: mesh-local; model = node world)
+#include <limits>
 #include <vector>
 
 #include "persona/engine/avatar_asset.h"
@@ -57,5 +58,20 @@ struct DeformedInstance {
 
 // The reference deformation of every mesh instance, in mesh_instances() order.
 std::vector<DeformedInstance> deform_cpu(const AvatarAsset& asset, const AvatarPose& pose);
+
+// An axis-aligned box; empty until a point is added.
+struct Bounds {
+  glm::vec3 min{std::numeric_limits<float>::max()};
+  glm::vec3 max{-std::numeric_limits<float>::max()};
+  bool empty() const { return !(min.x <= max.x); }
+  void add(const glm::vec3& p) {
+    min = glm::min(min, p);
+    max = glm::max(max, p);
+  }
+};
+
+// World-space bounds of the avatar deformed by `pose`. With `morphed_only`, only of the vertices
+// that some morph target of their mesh moves: the face of a blendshape head, for framing it.
+Bounds world_bounds(const AvatarAsset& asset, const AvatarPose& pose, bool morphed_only = false);
 
 }  // namespace persona

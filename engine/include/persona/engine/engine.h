@@ -65,6 +65,9 @@ struct RenderView {
   // looks at the avatar's front (glTF +Z) from +Z.
   float yaw_deg = 0.0f;
   float pitch_deg = 0.0f;
+  // World-space box the orbit camera frames instead of the avatar's rest bounds (e.g. the face:
+  // world_bounds(asset, pose, true)).
+  std::optional<Bounds> frame;
   std::optional<Camera> camera;              // overrides the orbit camera
   glm::vec4 clear_color{0.05f, 0.05f, 0.06f, 1.0f};  // linear RGB, alpha
 };
