@@ -75,3 +75,31 @@ TEST(Lexicon, MissingDictionaryIsNotFound) {
 
 }  // namespace
 }  // namespace persona
+
+namespace persona {
+namespace {
+
+std::vector<std::string> words(const char* s) { return normalize_text(s); }
+
+TEST(SplitScript, RecognisedWordsAnchorThePieces) {
+  const auto script = words("the cat sat on the mat and then the dog ran far away from home");
+  // Exact recognition: the cuts fall where the pieces' words change.
+  EXPECT_EQ(split_script(script, {words("the cat sat on the mat"), words("and then the dog"), words("ran far away from home")}),
+            (std::vector<std::size_t>{0, 6, 10, 15}));
+  // Errors: substitutions keep their piece, a dropped word stays with the word before it, an
+  // inserted word moves nothing.
+  EXPECT_EQ(split_script(script, {words("a cat sat on mat"), words("and then uh the dog"), words("ran away from home")}),
+            (std::vector<std::size_t>{0, 6, 10, 15}));
+  // A piece in which nothing was recognised holds no words; the script still covers every word.
+  EXPECT_EQ(split_script(script, {words("the cat sat on the mat and then"), {}, words("the dog ran far away from home")}),
+            (std::vector<std::size_t>{0, 8, 8, 15}));
+  // Words before the first anchor go with the first anchored piece.
+  EXPECT_EQ(split_script(script, {{}, words("sat on the mat"), words("and then the dog ran far away from home")}),
+            (std::vector<std::size_t>{0, 0, 6, 15}));
+  // Nothing recognised at all: everything in the first piece.
+  EXPECT_EQ(split_script(script, {{}, {}}), (std::vector<std::size_t>{0, 15, 15}));
+  EXPECT_EQ(split_script(script, {}), (std::vector<std::size_t>{15}));
+}
+
+}  // namespace
+}  // namespace persona

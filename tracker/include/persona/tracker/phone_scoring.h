@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "persona/core/edit_path.h"
 #include "persona/tracker/phones.h"
 
 namespace persona::scoring {
@@ -15,20 +16,10 @@ std::vector<TimedPhone> speech_phones(const std::vector<TimedPhone>& phones);
 // The same mapping for one name; "" for silence.
 std::string canonical_phone(std::string_view name);
 
-struct EditPath {
-  std::size_t substitutions = 0, deletions = 0, insertions = 0, matches = 0;
-  // Reference index -> hypothesis index on the diagonal of the path (match or substitution), -1 if deleted.
-  std::vector<long> ref_to_hyp;
-};
-
-// Minimum edit path from ref to hyp (unit costs; ties prefer the diagonal).
-EditPath edit_path(const std::vector<std::string>& ref, const std::vector<std::string>& hyp);
-
-// Substitutions + deletions + insertions from ref to hyp (word error counts for WER).
-inline std::size_t edit_distance(const std::vector<std::string>& ref, const std::vector<std::string>& hyp) {
-  const EditPath p = edit_path(ref, hyp);
-  return p.substitutions + p.deletions + p.insertions;
-}
+// The edit path is persona's one sequence alignment (persona/core/edit_path.h).
+using persona::EditPath;
+using persona::edit_distance;
+using persona::edit_path;
 
 struct PhoneScore {
   std::size_t ref_phones = 0;

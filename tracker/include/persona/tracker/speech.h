@@ -89,6 +89,12 @@ class SpeechEngine {
 // transliterated; other non-ASCII characters are dropped with a warning added to `warnings`.
 std::vector<std::string> normalize_text(std::string_view text, std::vector<std::string>* warnings = nullptr);
 
+// A long script over audio cut into pieces: which words each piece holds, from the words recognised
+// in each piece as anchors (paired along the minimum edit path). Returns the index of the first
+// script word of every piece, then script.size(); piece k holds [first[k], first[k + 1]).
+std::vector<std::size_t> split_script(const std::vector<std::string>& script,
+                                      const std::vector<std::vector<std::string>>& recognised);
+
 // A word's pronunciation in CMU phones (upper case, no stress).
 struct Pronunciation {
   std::vector<std::string> phones;
