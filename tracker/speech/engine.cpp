@@ -10,6 +10,7 @@
 #include <cstdlib>
 #include <mutex>
 #include <thread>
+#include <tuple>
 
 #include "persona/core/log.h"
 #include "persona/tracker/speech.h"
@@ -387,10 +388,11 @@ struct SpeechEngine::Impl {
     return out;
   }
 
-  // Share of the loud 10 ms frames (VAD's rule) that no speech phone of `piece` covers.
-  static double unaligned_share(const std::vector<int16_t>& pcm, const Piece& piece) {
+  // Which 10 ms frames are loud (VAD's rule: above the quietest tenth by its threshold).
+  static std::vector<char> loud_frames(const std::vector<int16_t>& pcm) {
     const std::size_t n = pcm.size() / 160;
-    if (n == 0) return 0.0;
+    std::vector<char> loud(n, 0);
+    if (n == 0) return loud;
     std::vector<float> db(n);
     for (std::size_t i = 0; i < n; ++i) {
       double acc = 0;
@@ -401,17 +403,34 @@ struct SpeechEngine::Impl {
     std::nth_element(sorted.begin(), sorted.begin() + static_cast<std::ptrdiff_t>(n / 10), sorted.end());
     const VadConfig vad;
     const double thr = std::max<double>(sorted[n / 10] + vad.threshold_db, vad.min_speech_db);
+    for (std::size_t i = 0; i < n; ++i) loud[i] = db[i] > thr;
+    return loud;
+  }
+
+  // Share of the loud frames that no speech phone of `piece` covers.
+  static double unaligned_share(const std::vector<int16_t>& pcm, const Piece& piece) {
+    const std::vector<char> loud = loud_frames(pcm);
+    const std::size_t n = loud.size();
     std::vector<char> covered(n, 0);
     for (const auto& p : piece.phones)
       for (auto f = static_cast<std::size_t>(std::max(0.0, p.start / kFrame)); f < std::min<double>(n, p.end / kFrame); ++f)
         covered[f] = 1;
-    std::size_t loud = 0, left = 0;
+    std::size_t n_loud = 0, left = 0;
     for (std::size_t i = 0; i < n; ++i) {
-      if (db[i] <= thr) continue;
-      ++loud;
+      if (!loud[i]) continue;
+      ++n_loud;
       if (!covered[i]) ++left;
     }
-    return loud ? double(left) / double(loud) : 0.0;
+    return n_loud ? double(left) / double(n_loud) : 0.0;
+  }
+
+  // Seconds from the start to the first and past the last loud frame; (0, 0) when none is loud.
+  static std::pair<double, double> speech_extent(const std::vector<int16_t>& pcm) {
+    const std::vector<char> loud = loud_frames(pcm);
+    const auto b = std::find(loud.begin(), loud.end(), 1);
+    if (b == loud.end()) return {0.0, 0.0};
+    const auto e = std::find(loud.rbegin(), loud.rend(), 1).base();
+    return {kFrame * static_cast<double>(b - loud.begin()), kFrame * static_cast<double>(e - loud.begin())};
   }
 
   struct TranscriptResult {
@@ -450,6 +469,62 @@ struct SpeechEngine::Impl {
       }
     }
     return r;
+  }
+
+  // Whether a transcript alignment fits its audio (else the script does not match it).
+  bool fits(const TranscriptResult& tr) const {
+    return tr.aligned && tr.gap <= cfg.mismatch_per_frame && tr.unaligned <= cfg.max_unaligned_speech;
+  }
+
+  // A script over audio longer than one alignment: the audio is cut at pauses, the words recognised
+  // in each piece anchor the script's words to it (split_script), and each piece is aligned to its
+  // slice. A piece whose slice does not fit keeps its recognition, and says so.
+  Alignment align_long(const AudioClip& clip, const std::vector<std::string>& words, AlignReport& rep) {
+    const auto utts = pieces_of(clip);
+    log::info("transcript: {:.0f} s of audio in {} pieces; anchoring the script by recognition", clip.duration(),
+              utts.size());
+    std::vector<HeardPiece> anchors(utts.size());
+    std::vector<Piece> heard = run_pieces(clip, utts, [&](Decoders& d, const std::vector<int16_t>& pcm, std::size_t i) {
+      Piece p = recognize(d, pcm);
+      anchors[i].words = p.words;
+      std::tie(anchors[i].speech_start, anchors[i].speech_end) = speech_extent(pcm);
+      return p;
+    });
+    const std::vector<std::size_t> first = split_script(words, anchors);
+    std::mutex rep_mutex;
+    std::vector<std::string> routes(utts.size());
+    auto pieces = run_pieces(clip, utts, [&](Decoders& d, const std::vector<int16_t>& pcm, std::size_t i) -> Piece {
+      const std::vector<std::string> slice(words.begin() + static_cast<std::ptrdiff_t>(first[i]),
+                                           words.begin() + static_cast<std::ptrdiff_t>(first[i + 1]));
+      std::string why;
+      AlignReport local;
+      TranscriptResult tr;
+      auto sw = prepare(d, slice, &local);
+      if (!sw.empty()) tr = transcript(d, sw, pcm);
+      if (sw.empty() && heard[i].words.empty()) return Piece{};  // neither script nor speech here
+      log::debug("piece {} ({:.1f}-{:.1f} s): words {}-{} of the script, gap {:.1f}/frame, {:.0f}% unaligned", i,
+                 utts[i].start(), utts[i].stop(), first[i], first[i + 1], tr.gap, 100 * tr.unaligned);
+      std::lock_guard lock(rep_mutex);
+      for (auto& w : local.lts_words)
+        if (std::find(rep.lts_words.begin(), rep.lts_words.end(), w) == rep.lts_words.end()) rep.lts_words.push_back(w);
+      if (!sw.empty() && fits(tr)) {
+        routes[i] = tr.route;
+        return std::move(tr.piece);
+      }
+      rep.script_mismatch = true;
+      rep.used_recognition = true;
+      routes[i] = "recognition";
+      std::string msg = fmt::format("the script does not match the audio at {:.1f}-{:.1f} s{}; using recognition there",
+                                    utts[i].start(), utts[i].stop(), sw.empty() ? " (no script words left for it)" : "");
+      log::warn("{}", msg);
+      rep.warnings.push_back(msg);
+      return std::move(heard[i]);
+    });
+    rep.route.clear();
+    for (const auto& r : routes)
+      if (!r.empty() && rep.route.find(r) == std::string::npos) rep.route += (rep.route.empty() ? "" : "+") + r;
+    if (rep.route.empty()) rep.route = "recognition";
+    return merge(clip, utts, pieces);
   }
 
   Piece recognize(Decoders& d, const std::vector<int16_t>& pcm) {
@@ -669,18 +744,7 @@ Result<Alignment> SpeechEngine::align_transcript(const AudioClip& clip, std::str
     if (clip.samples.empty()) fail(ErrorCode::invalid_data, "the audio holds no samples");
     std::vector<std::string> words = normalize_text(text, &rep.warnings);
     if (words.empty()) fail(ErrorCode::invalid_argument, "the script has no words to align");
-    if (clip.duration() > impl_->cfg.max_utterance_s) {
-      // TODO-free rule: a long script cannot be split reliably without anchors; say so and recognise.
-      std::string msg = fmt::format("audio of {:.0f} s is longer than the {:.0f} s one script can be aligned to at once; "
-                                    "using recognition instead", clip.duration(), impl_->cfg.max_utterance_s);
-      log::warn("{}", msg);
-      rep.warnings.push_back(msg);
-      rep.used_recognition = true;
-      rep.route = "recognition";
-      auto r = recognize(clip);
-      if (!r) throw Exception(r.error());
-      return std::move(r.value());
-    }
+    if (clip.duration() > impl_->cfg.max_utterance_s) return impl_->align_long(clip, words, rep);
     if (!Impl::audible(clip, 0, clip.samples.size())) {
       rep.script_mismatch = true;
       rep.used_recognition = true;
@@ -702,7 +766,7 @@ Result<Alignment> SpeechEngine::align_transcript(const AudioClip& clip, std::str
     rep.score_gap_per_frame = tr.gap;
     rep.unaligned_speech = tr.unaligned;
     rep.route = tr.route;
-    if (!tr.aligned || tr.gap > impl_->cfg.mismatch_per_frame || tr.unaligned > impl_->cfg.max_unaligned_speech) {
+    if (!impl_->fits(tr)) {
       rep.script_mismatch = true;
       rep.used_recognition = true;
       std::string msg = tr.aligned

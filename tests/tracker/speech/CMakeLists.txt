@@ -8,3 +8,4 @@ persona_add_test(speech_dev_test SOURCES speech_dev_test.cpp LIBS persona::speec
 if(TARGET speech_dev_test)  # not configured in the sanitizer-only build
   target_include_directories(speech_dev_test PRIVATE ${PROJECT_SOURCE_DIR}/tracker/speech/tools)
 endif()
+persona_add_test(speech_long_script_test SOURCES long_script_test.cpp LIBS persona::speech persona::synth LABELS cpu)

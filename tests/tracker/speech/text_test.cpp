@@ -81,24 +81,57 @@ namespace {
 
 std::vector<std::string> words(const char* s) { return normalize_text(s); }
 
+// Recognised words spread evenly over [start, end] of a piece whose speech spans [speech_start, speech_end].
+HeardPiece heard(const char* text, double start, double end, double speech_start, double speech_end) {
+  HeardPiece h;
+  const auto w = words(text);
+  for (std::size_t i = 0; i < w.size(); ++i) {
+    const double step = (end - start) / static_cast<double>(w.size());
+    h.words.push_back({w[i], start + step * static_cast<double>(i), start + step * static_cast<double>(i + 1), 1.0});
+  }
+  h.speech_start = speech_start;
+  h.speech_end = speech_end;
+  return h;
+}
+HeardPiece heard(const char* text) { return heard(text, 0.1, 2.0, 0.1, 2.0); }
+
+using Cuts = std::vector<std::size_t>;
+
 TEST(SplitScript, RecognisedWordsAnchorThePieces) {
   const auto script = words("the cat sat on the mat and then the dog ran far away from home");
   // Exact recognition: the cuts fall where the pieces' words change.
-  EXPECT_EQ(split_script(script, {words("the cat sat on the mat"), words("and then the dog"), words("ran far away from home")}),
-            (std::vector<std::size_t>{0, 6, 10, 15}));
-  // Errors: substitutions keep their piece, a dropped word stays with the word before it, an
-  // inserted word moves nothing.
-  EXPECT_EQ(split_script(script, {words("a cat sat on mat"), words("and then uh the dog"), words("ran away from home")}),
-            (std::vector<std::size_t>{0, 6, 10, 15}));
-  // A piece in which nothing was recognised holds no words; the script still covers every word.
-  EXPECT_EQ(split_script(script, {words("the cat sat on the mat and then"), {}, words("the dog ran far away from home")}),
-            (std::vector<std::size_t>{0, 8, 8, 15}));
-  // Words before the first anchor go with the first anchored piece.
-  EXPECT_EQ(split_script(script, {{}, words("sat on the mat"), words("and then the dog ran far away from home")}),
-            (std::vector<std::size_t>{0, 0, 6, 15}));
-  // Nothing recognised at all: everything in the first piece.
-  EXPECT_EQ(split_script(script, {{}, {}}), (std::vector<std::size_t>{0, 15, 15}));
-  EXPECT_EQ(split_script(script, {}), (std::vector<std::size_t>{15}));
+  EXPECT_EQ(split_script(script, {heard("the cat sat on the mat"), heard("and then the dog"), heard("ran far away from home")}),
+            (Cuts{0, 6, 10, 15}));
+  // Errors inside pieces: substitutions, a dropped word, an inserted word move no cut.
+  EXPECT_EQ(split_script(script, {heard("a cat sat on mat"), heard("and then uh the dog"), heard("ran away from home")}),
+            (Cuts{0, 6, 10, 15}));
+  EXPECT_EQ(split_script(script, {}), (Cuts{15}));
+}
+
+TEST(SplitScript, WordsMissedAtACutGoWhereSpeechIsUnexplained) {
+  const auto script = words("the cat sat on the mat and then the dog ran far away from home");
+  // "and" was not heard; the first piece's words reach its speech end, the second's start late.
+  EXPECT_EQ(split_script(script, {heard("the cat sat on the mat"), heard("then the dog", 0.6, 1.8, 0.2, 1.8),
+                                  heard("ran far away from home")}),
+            (Cuts{0, 6, 10, 15}));
+  // "mat" was not heard; the first piece's speech goes on after its last word.
+  EXPECT_EQ(split_script(script, {heard("the cat sat on the", 0.1, 1.7, 0.1, 2.0), heard("and then the dog"),
+                                  heard("ran far away from home")}),
+            (Cuts{0, 6, 10, 15}));
+}
+
+TEST(SplitScript, PiecesWithNothingRecognised) {
+  const auto script = words("the cat sat on the mat and then the dog ran far away from home");
+  // Speech in which nothing was recognised holds the words missing around it.
+  EXPECT_EQ(split_script(script, {heard("the cat sat on the mat"), heard("", 0, 0, 0.1, 1.5),
+                                  heard("the dog ran far away from home")}),
+            (Cuts{0, 6, 8, 15}));
+  // Silence holds none.
+  EXPECT_EQ(split_script(script, {heard("the cat sat on the mat"), heard("", 0, 0, 0, 0), heard("and then the dog"),
+                                  heard("ran far away from home")}),
+            (Cuts{0, 6, 6, 10, 15}));
+  // Nothing recognised anywhere: the words are dealt out by the length of each piece's speech (1 s, 3 s).
+  EXPECT_EQ(split_script(script, {heard("", 0, 0, 0.5, 1.5), heard("", 0, 0, 0.0, 3.0)}), (Cuts{0, 4, 15}));
 }
 
 }  // namespace

@@ -89,11 +89,19 @@ class SpeechEngine {
 // transliterated; other non-ASCII characters are dropped with a warning added to `warnings`.
 std::vector<std::string> normalize_text(std::string_view text, std::vector<std::string>* warnings = nullptr);
 
-// A long script over audio cut into pieces: which words each piece holds, from the words recognised
-// in each piece as anchors (paired along the minimum edit path). Returns the index of the first
+// What recognition heard in one piece of a long clip: its words, and where its speech starts and
+// ends (seconds from the piece's start).
+struct HeardPiece {
+  std::vector<TimedWord> words;
+  double speech_start = 0.0;
+  double speech_end = 0.0;
+};
+
+// A long script over audio cut into pieces: which words each piece holds. Words heard exactly
+// (matched along the minimum edit path) anchor their piece; the words between two anchors are dealt
+// out over the speech between them in proportion to its length. Returns the index of the first
 // script word of every piece, then script.size(); piece k holds [first[k], first[k + 1]).
-std::vector<std::size_t> split_script(const std::vector<std::string>& script,
-                                      const std::vector<std::vector<std::string>>& recognised);
+std::vector<std::size_t> split_script(const std::vector<std::string>& script, const std::vector<HeardPiece>& heard);
 
 // A word's pronunciation in CMU phones (upper case, no stress).
 struct Pronunciation {
