@@ -98,7 +98,7 @@ int main(int argc, char** argv) {
   std::string sentences_path = PERSONA_EVAL_SENTENCES;
   std::size_t count = 0;
   std::size_t first = 0;
-  std::string voices = "kal,slt";
+  std::string voices = "slt,kal16";
   std::string modes = "transcript,recognize,phones";
   std::string conditions = "clean,noisy";
   double snr_db = 20.0;
