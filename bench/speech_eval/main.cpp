@@ -81,6 +81,40 @@ bool write_truth(const std::string& path, const SynthUtterance& u) {
   return static_cast<bool>(out);
 }
 
+// The script-mismatch test of transcript mode: how often it flags the right script (a false alarm)
+// and how often it catches a wrong one.
+struct MismatchTally {
+  std::size_t utterances = 0;
+  std::size_t own_flagged = 0;          // the utterance's own script
+  std::size_t other_caught = 0;         // another sentence's script
+  std::size_t one_word_caught = 0;      // the own script with its longest word replaced
+};
+
+// `text` with its longest word replaced by the longest word of `other` that differs from it.
+std::string change_one_word(const std::string& text, const std::string& other) {
+  auto words = [](const std::string& t) {
+    std::vector<std::string> w;
+    std::istringstream in(t);
+    for (std::string x; in >> x;) w.push_back(x);
+    return w;
+  };
+  auto a = words(text), b = words(other);
+  if (a.empty() || b.empty()) return text;
+  auto longest = [](const std::vector<std::string>& v, const std::string& not_this) {
+    std::size_t best = v.size();
+    for (std::size_t i = 0; i < v.size(); ++i)
+      if (v[i] != not_this && (best == v.size() || v[i].size() > v[best].size())) best = i;
+    return best;
+  };
+  const std::size_t i = longest(a, "");
+  const std::size_t j = longest(b, a[i]);
+  if (j == b.size()) return text;
+  a[i] = b[j];
+  std::string out;
+  for (const auto& w : a) out += (out.empty() ? "" : " ") + w;
+  return out;
+}
+
 std::string row(const std::string& mode, const std::string& cond, const Tally& t) {
   char buf[400];
   const double rtf = t.audio_s > 0 ? t.compute_s / t.audio_s : 0.0;
@@ -110,7 +144,7 @@ int main(int argc, char** argv) {
   app.add_option("--first", first, "skip the sentences before this index (to split a run)");
   app.add_option("--count", count, "use N sentences from --first on (0: all)");
   app.add_option("--voices", voices, "flite voices: slt, kal16, awb, rms (16 kHz), kal (8 kHz: narrowband)")->capture_default_str();
-  app.add_option("--modes", modes, "transcript, recognize, phones (and the references oracle, uniform)")->capture_default_str();
+  app.add_option("--modes", modes, "transcript, recognize, phones, mismatch (the script test: own, another and a one-word-changed script), and the references oracle, uniform")->capture_default_str();
   app.add_option("--conditions", conditions, "clean, noisy")->capture_default_str();
   app.add_option("--snr", snr_db, "noise level of the noisy condition, dB")->capture_default_str();
   app.add_option("--tolerance-ms", tolerance_ms, "boundary tolerance")->capture_default_str();
@@ -146,6 +180,7 @@ int main(int argc, char** argv) {
   }
 
   std::map<std::pair<std::string, std::string>, Tally> tallies;
+  std::map<std::string, MismatchTally> mismatch;
   std::map<std::tuple<std::string, std::string, std::string>, Tally> per_voice;
   const std::size_t total = voice_list.size() * sentences->size();
   Progress progress("speech eval", total);
@@ -179,12 +214,30 @@ int main(int argc, char** argv) {
           } else if (mode == "uniform") {
             hyp = uniform_baseline(u.phones);
           } else {
-            AudioClip clip;
-            clip.samples = u.samples;
-            clip.sample_rate = u.sample_rate;
-            clip.source_rate = u.sample_rate;
-            clip.source_duration = u.duration();
+            auto converted = convert_audio(u.samples, u.sample_rate, 1);
+            if (!converted) {
+              log::error("{}", converted.error().describe());
+              return 1;
+            }
+            const AudioClip& clip = *converted;
             Result<Alignment> r = Error{ErrorCode::invalid_argument, "unknown mode", mode};
+            if (mode == "mismatch") {
+              const std::string& other = (*sentences)[(si + 1) % sentences->size()];
+              AlignReport own, wrong, changed;
+              r = engine->align_transcript(clip, u.text, &own);
+              if (r && sentences->size() > 1) r = engine->align_transcript(clip, other, &wrong);
+              if (r && sentences->size() > 1) r = engine->align_transcript(clip, change_one_word(u.text, other), &changed);
+              if (r) {
+                MismatchTally& m = mismatch[cond];
+                ++m.utterances;
+                m.own_flagged += own.script_mismatch;
+                m.other_caught += wrong.script_mismatch;
+                m.one_word_caught += changed.script_mismatch;
+                if (own.script_mismatch) log::info("own script flagged ({}): '{}'", voice, u.text);
+                if (!wrong.script_mismatch) log::info("wrong script not caught ({}): '{}' for '{}'", voice, other, u.text);
+              }
+              continue;
+            }
             if (mode == "transcript") r = engine->align_transcript(clip, u.text);
             else if (mode == "recognize") r = engine->recognize(clip);
             else if (mode == "phones") r = engine->decode_phones(clip);
@@ -213,15 +266,30 @@ int main(int argc, char** argv) {
   }
 
   std::ostringstream md;
+  if (!mismatch.empty()) {
+    md << "| script test | condition | utterances | own script flagged (false alarm) | another sentence's script "
+          "caught | one word changed caught |\n|---|---|---|---|---|---|\n";
+    for (const auto& [cond, m] : mismatch) {
+      const double n = static_cast<double>(std::max<std::size_t>(1, m.utterances));
+      char buf[300];
+      std::snprintf(buf, sizeof buf, "| mismatch | %s | %zu | %zu (%.1f%%) | %zu (%.1f%%) | %zu (%.1f%%) |\n", cond.c_str(),
+                    m.utterances, m.own_flagged, 100.0 * double(m.own_flagged) / n, m.other_caught,
+                    100.0 * double(m.other_caught) / n, m.one_word_caught, 100.0 * double(m.one_word_caught) / n);
+      md << buf;
+    }
+    md << "\n";
+  }
   md << "| mode | condition | utterances | ref phones | PER | boundaries within " << tolerance_ms
      << " ms | mean boundary error | x real time (wall) | x real time (CPU) | failures |\n|---|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& mode : mode_list)
-    for (const auto& cond : cond_list) md << row(mode, cond, tallies[{mode, cond}]) << "\n";
+    for (const auto& cond : cond_list)
+      if (mode != "mismatch") md << row(mode, cond, tallies[{mode, cond}]) << "\n";
   md << "\nPer voice:\n\n| mode | condition/voice | utterances | ref phones | PER | boundaries within " << tolerance_ms
      << " ms | mean boundary error | x real time (wall) | x real time (CPU) | failures |\n|---|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& mode : mode_list)
     for (const auto& cond : cond_list)
-      for (const auto& voice : voice_list) md << row(mode, cond + "/" + voice, per_voice[{mode, cond, voice}]) << "\n";
+      for (const auto& voice : voice_list)
+        if (mode != "mismatch") md << row(mode, cond + "/" + voice, per_voice[{mode, cond, voice}]) << "\n";
   std::fputs(md.str().c_str(), stdout);
   if (!report_path.empty()) {
     std::ofstream out(report_path);
