@@ -24,3 +24,9 @@ if(TARGET persona_engine)
     target_compile_definitions(reference_head_dlib_tests PRIVATE PERSONA_CLI="")
   endif()
 endif()
+
+persona_add_test(viseme_tests
+  SOURCES viseme_test.cpp
+  LIBS persona::reference_head persona::animation glm::glm
+  LABELS cpu)
+add_dependencies(viseme_tests persona_reference_head_assets)
