@@ -33,11 +33,19 @@ endif()
 #   cmake --build <build> --target reference_head_contact_sheet
 if(NOT PERSONA_SANITIZE_ONLY AND TARGET persona_engine)
   add_executable(persona_reference_head_sheet tools/contact_sheet.cpp)
-  target_link_libraries(persona_reference_head_sheet PRIVATE persona::engine persona::core PkgConfig::STB glm::glm)
+  target_link_libraries(persona_reference_head_sheet PRIVATE persona::engine persona::core persona::animation
+                        PkgConfig::STB glm::glm)
   persona_target_defaults(persona_reference_head_sheet)
   add_custom_target(reference_head_contact_sheet
     COMMAND persona_reference_head_sheet "${PERSONA_REFERENCE_HEAD}" "${PROJECT_SOURCE_DIR}/docs/reference_head.png"
     DEPENDS persona_reference_head_assets
     COMMENT "Rendering the reference head's contact sheet into docs/reference_head.png"
+    VERBATIM)
+  # Each phone's column of M on the reference head (docs/visemes.png).
+  add_custom_target(viseme_contact_sheet
+    COMMAND persona_reference_head_sheet "${PERSONA_REFERENCE_HEAD}" "${PROJECT_SOURCE_DIR}/docs/visemes.png"
+            "${PROJECT_SOURCE_DIR}/assets/phoneme_map/phone_to_units.json"
+    DEPENDS persona_reference_head_assets
+    COMMENT "Rendering each phone's mouth shape into docs/visemes.png"
     VERBATIM)
 endif()

@@ -1,6 +1,7 @@
-// persona_reference_head_sheet <reference_head.glb> <out.png>: renders the neutral head, each of the
-// 52 ARKit shapes and each of the 46 units (through units_to_arkit) at weight 1 with the engine, and
-// tiles them, labelled, into one PNG (docs/reference_head.png).
+// persona_reference_head_sheet <reference_head.glb> <out.png> [phone_to_units.json]: renders the
+// neutral head, each of the 52 ARKit shapes and each of the 46 units (through units_to_arkit) at
+// weight 1 with the engine, and tiles them, labelled, into one PNG (docs/reference_head.png). Given a
+// phone-to-units table, it renders each phone's column of M instead (docs/visemes.png).
 #include <cstdio>
 #include <string>
 #include <vector>
@@ -12,6 +13,7 @@
 #include "persona/engine/engine.h"
 #include "persona/engine/gltf_loader.h"
 #include "persona/engine/retarget.h"
+#include "persona/tracker/phoneme_map.h"
 
 #define STB_EASY_FONT_IMPLEMENTATION
 #include <stb/stb_easy_font.h>
@@ -42,8 +44,8 @@ void label(persona::RenderedImage& img, int x, int y, const std::string& text) {
 
 int main(int argc, char** argv) {
   using namespace persona;
-  if (argc != 3) {
-    std::fprintf(stderr, "usage: %s <reference_head.glb> <out.png>\n", argv[0]);
+  if (argc != 3 && argc != 4) {
+    std::fprintf(stderr, "usage: %s <reference_head.glb> <out.png> [phone_to_units.json]\n", argv[0]);
     return 2;
   }
   auto asset = load_gltf(argv[1]);
@@ -68,15 +70,28 @@ int main(int argc, char** argv) {
     std::array<float, kNumArkit> w{};
   };
   std::vector<Tile> tiles{{"neutral", {}}};
-  for (std::size_t a = 0; a < kNumArkit; ++a) {
-    Tile t{std::string(arkit_names()[a]), {}};
-    t.w[a] = 1.0f;
-    tiles.push_back(t);
-  }
-  for (std::size_t u = 0; u < kNumUnits; ++u) {
-    std::array<float, kNumUnits> b{};
-    b[u] = 1.0f;
-    tiles.push_back({"unit " + std::string(unit_names()[u]), units_to_arkit(b)});
+  if (argc == 4) {
+    auto map = animation::load_phoneme_map(argv[3]);
+    if (!map) {
+      log::error("{}", map.error().describe());
+      return 1;
+    }
+    for (std::size_t c = 0; c < kNumPhones; ++c) {
+      std::array<float, kNumUnits> b{};
+      for (std::size_t u = 0; u < kNumUnits; ++u) b[u] = static_cast<float>(map->at(c, static_cast<Unit>(u)));
+      tiles.push_back({std::string(kPhoneNames[c]), units_to_arkit(b, static_cast<float>(map->tongue(c)))});
+    }
+  } else {
+    for (std::size_t a = 0; a < kNumArkit; ++a) {
+      Tile t{std::string(arkit_names()[a]), {}};
+      t.w[a] = 1.0f;
+      tiles.push_back(t);
+    }
+    for (std::size_t u = 0; u < kNumUnits; ++u) {
+      std::array<float, kNumUnits> b{};
+      b[u] = 1.0f;
+      tiles.push_back({"unit " + std::string(unit_names()[u]), units_to_arkit(b)});
+    }
   }
 
   // A face-framing camera (the orbit camera frames the whole head and neck).
