@@ -38,6 +38,7 @@ PhoneScore& PhoneScore::operator+=(const PhoneScore& o) {
   boundaries += o.boundaries;
   boundaries_within += o.boundaries_within;
   abs_error_sum += o.abs_error_sum;
+  signed_error_sum += o.signed_error_sum;
   matched_boundaries += o.matched_boundaries;
   return *this;
 }
@@ -70,24 +71,29 @@ PhoneScore score_phones(const std::vector<TimedPhone>& ref_in, const std::vector
     if (!shared_with_prev) {
       ++s.boundaries;
       if (hi >= 0) {
-        const double e = std::abs(hyp[static_cast<std::size_t>(hi)].start - ref[i].start);
-        s.abs_error_sum += e;
+        const double d = hyp[static_cast<std::size_t>(hi)].start - ref[i].start;
+        s.abs_error_sum += std::abs(d);
+        s.signed_error_sum += d;
         ++s.matched_boundaries;
-        if (e <= tolerance_s) ++s.boundaries_within;
+        if (std::abs(d) <= tolerance_s) ++s.boundaries_within;
       }
     }
     // End of phone i, possibly shared with the start of i + 1.
     ++s.boundaries;
-    double best = std::numeric_limits<double>::infinity();
-    if (hi >= 0) best = std::abs(hyp[static_cast<std::size_t>(hi)].end - ref[i].end);
+    double best = std::numeric_limits<double>::infinity();  // signed; the closer candidate wins
+    if (hi >= 0) best = hyp[static_cast<std::size_t>(hi)].end - ref[i].end;
     if (i + 1 < ref.size() && std::abs(ref[i].end - ref[i + 1].start) < kShared) {
       const long hn = path.ref_to_hyp[i + 1];
-      if (hn >= 0) best = std::min(best, std::abs(hyp[static_cast<std::size_t>(hn)].start - ref[i + 1].start));
+      if (hn >= 0) {
+        const double d = hyp[static_cast<std::size_t>(hn)].start - ref[i + 1].start;
+        if (std::abs(d) < std::abs(best)) best = d;
+      }
     }
     if (std::isfinite(best)) {
-      s.abs_error_sum += best;
+      s.abs_error_sum += std::abs(best);
+      s.signed_error_sum += best;
       ++s.matched_boundaries;
-      if (best <= tolerance_s) ++s.boundaries_within;
+      if (std::abs(best) <= tolerance_s) ++s.boundaries_within;
     }
     ++i;
   }

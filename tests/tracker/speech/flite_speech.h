@@ -19,12 +19,13 @@ struct FliteSpeech {
 FliteSpeech speak(const std::string& text, const std::string& voice = "slt");
 AudioClip to_clip(const FliteSpeech& s);
 
-// Phone boundary agreement between a hypothesis and the truth: the sequences are aligned by edit
-// distance (silence ignored); a boundary counts when the phones on both sides match.
+// Phone boundary agreement between a hypothesis and the truth, by the evaluation's one scorer
+// (scoring::score_phones: phones paired along the edit path, silence ignored, every reference
+// boundary counted once, those of deleted phones as misses).
 struct BoundaryScore {
   std::size_t boundaries = 0;
   std::size_t within = 0;  // |error| <= tolerance
-  double mean_error = 0;   // seconds, over counted boundaries
+  double mean_error = 0;   // seconds, over boundaries with a paired phone
   double mean_signed = 0;  // hypothesis minus truth: a systematic offset shows here
   std::size_t ref_phones = 0, errors = 0;  // for the phone error rate
   double share() const { return boundaries ? double(within) / double(boundaries) : 0.0; }

@@ -62,6 +62,9 @@ TEST(PhoneScoring, BoundaryShareCountsSharedBoundariesOnce) {
   s = score_phones(ref, hyp);
   EXPECT_EQ(s.boundaries_within, 2u);
   EXPECT_NEAR(s.mean_abs_error(), 0.030 / 3, 1e-9);
+  EXPECT_NEAR(s.mean_signed_error(), 0.030 / 3, 1e-9);  // late
+  EXPECT_NEAR(score_phones(ref, seq({{"SIL", 100}, {"DH", 20}, {"AH", 90}, {"SIL", 100}})).mean_signed_error(), -0.010,
+              1e-9);  // early
   // 15 ms is inside the tolerance, 25 ms is not.
   EXPECT_EQ(score_phones(ref, seq({{"SIL", 115}, {"DH", 35}, {"AH", 60}, {"SIL", 100}})).boundaries_within, 3u);
   EXPECT_EQ(score_phones(ref, seq({{"SIL", 125}, {"DH", 25}, {"AH", 60}, {"SIL", 100}})).boundaries_within, 2u);

@@ -28,6 +28,7 @@ struct PhoneScore {
   std::size_t boundaries = 0;         // reference boundaries (starts and ends of speech phones, shared ones once)
   std::size_t boundaries_within = 0;  // ... placed within the tolerance by a phone on the diagonal of the path
   double abs_error_sum = 0.0;         // seconds, over boundaries that have a matched counterpart
+  double signed_error_sum = 0.0;      // hypothesis minus reference, same boundaries: a systematic offset
   std::size_t matched_boundaries = 0;
 
   double per() const { return ref_phones ? static_cast<double>(errors) / static_cast<double>(ref_phones) : 0.0; }
@@ -36,6 +37,9 @@ struct PhoneScore {
   }
   double mean_abs_error() const {
     return matched_boundaries ? abs_error_sum / static_cast<double>(matched_boundaries) : 0.0;
+  }
+  double mean_signed_error() const {
+    return matched_boundaries ? signed_error_sum / static_cast<double>(matched_boundaries) : 0.0;
   }
   PhoneScore& operator+=(const PhoneScore& o);
 };
