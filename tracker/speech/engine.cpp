@@ -101,11 +101,13 @@ struct ScriptWord {
   std::string text;    // as written (normalised)
   std::string dict;    // the decoder's dictionary entry
   std::vector<std::string> phones;
+  std::vector<std::string> alts;  // further entries the word grammar may choose instead (variants)
 };
 
 // Decoders of one thread.
 struct Decoders {
   PsPtr aligner;     // no LM: phone grammar, allphone, state alignment
+  PsPtr grammar;     // the word grammar pass, with cheaper acoustic scoring
   PsPtr recognizer;  // trigram LM (made on first use)
   bool internal_ok = false;
   int added = 0;
@@ -130,7 +132,7 @@ struct SpeechEngine::Impl {
     // Context-independent phone loop: ~100x faster than the triphone one (0.04 vs 5 x real time here).
     // -topn 8: more Gaussians per frame than the default 4 sharpen the boundaries (measured).
     // -lw 1: a light phone LM gives the fewest phone errors in free phone decoding (measured).
-    args.insert(args.end(), {"-allphone_ci", "yes", "-topn", "8", "-lw", "1"});
+    args.insert(args.end(), {"-allphone_ci", "yes", "-topn", "8", "-lw", "1", "-fsgusealtpron", "no"});
     args.insert(args.end(), cfg.aligner_args.begin(), cfg.aligner_args.end());
     d->aligner = make_decoder(args);
     ps_decoder_t* ps = d->aligner.get();
@@ -141,6 +143,14 @@ struct SpeechEngine::Impl {
     for (std::size_t i = 0; i < kNumPhones; ++i) {
       std::string w = "ph-" + lower(std::string(kPhoneNames[i]));
       if (!ps_lookup_word(ps, w.c_str())) ps_add_word(ps, w.c_str(), std::string(kPhoneNames[i]).c_str(), FALSE);
+    }
+    if (cfg.internal_alignment) {
+      // The word grammar only places silences and picks variants before the exact state alignment:
+      // scores on every other frame (-ds 2) and from 4 Gaussians halve its cost at no measured loss.
+      auto gargs = base_args();
+      gargs.insert(gargs.end(), {"-fsgusealtpron", "no", "-ds", "2", "-topn", "4"});
+      gargs.insert(gargs.end(), cfg.aligner_args.begin(), cfg.aligner_args.end());
+      d->grammar = make_decoder(gargs);
     }
     if (cfg.internal_alignment) {
       std::string why;
@@ -179,6 +189,17 @@ struct SpeechEngine::Impl {
     return d.recognizer.get();
   }
 
+  // Adds `name` with pronunciation `phones` to the decoders' dictionaries unless there.
+  void ensure_word(Decoders& d, const std::string& name, const std::string& phones) {
+    for (ps_decoder_t* ps : {d.aligner.get(), d.grammar.get()}) {
+      if (!ps) continue;
+      char* have = ps_lookup_word(ps, name.c_str());
+      if (have) std::free(have);
+      else if (ps_add_word(ps, name.c_str(), phones.c_str(), FALSE) < 0)
+        fail(ErrorCode::internal, "cannot add a pronunciation for '" + name + "'");
+    }
+  }
+
   // Pronunciation of each script word, adding letter-to-sound words to the aligner's dictionary.
   std::vector<ScriptWord> prepare(Decoders& d, const std::vector<std::string>& words, AlignReport* report) {
     std::vector<ScriptWord> out;
@@ -191,6 +212,26 @@ struct SpeechEngine::Impl {
         sw.dict = w;
         for (auto& p : split_ws(pron)) sw.phones.push_back(p);
         std::free(pron);
+        std::vector<std::vector<std::string>> seen{sw.phones};
+        for (int k = 2;; ++k) {  // cmudict's variants: word(2), word(3), ...
+          std::string alt = fmt::format("{}({})", w, k);
+          char* ap = ps_lookup_word(ps, alt.c_str());
+          if (!ap) break;
+          seen.push_back(split_ws(ap));
+          std::free(ap);
+          sw.alts.push_back(alt);
+        }
+        if (cfg.flite_variants) {
+          // flite's lexicon as one more variant where it differs from all of cmudict's.
+          auto fp = flite_pronounce(w);
+          if (!fp.empty() && std::find(seen.begin(), seen.end(), fp) == seen.end()) {
+            std::string joined;
+            for (auto& ph : fp) joined += (joined.empty() ? "" : " ") + ph;
+            std::string name = w + "(persona-flite)";
+            ensure_word(d, name, joined);
+            sw.alts.push_back(name);
+          }
+        }
       } else {
         Pronunciation p = lexicon.pronounce(w);
         if (p.phones.empty()) continue;
@@ -209,6 +250,12 @@ struct SpeechEngine::Impl {
           char* again = ps_lookup_word(ps, sw.dict.c_str());
           if (again) std::free(again);
           else if (ps_add_word(ps, sw.dict.c_str(), joined.c_str(), FALSE) < 0)
+            fail(ErrorCode::internal, "cannot add a pronunciation for '" + w + "'");
+        }
+        if (d.grammar) {
+          char* g = ps_lookup_word(d.grammar.get(), sw.dict.c_str());
+          if (g) std::free(g);
+          else if (ps_add_word(d.grammar.get(), sw.dict.c_str(), joined.c_str(), FALSE) < 0)
             fail(ErrorCode::internal, "cannot add a pronunciation for '" + w + "'");
         }
         if (report && std::find(report->lts_words.begin(), report->lts_words.end(), w) == report->lts_words.end()) {
@@ -291,6 +338,74 @@ struct SpeechEngine::Impl {
     return true;
   }
 
+  // Grammar of the script's words, optional silence between words; PocketSphinx adds each word's
+  // cmudict variants ("word(2)") as alternatives (-fsgusealtpron), so the path picks the variant
+  // spoken and `words` is updated to it. Gives the silence positions, word spans and a path score.
+  bool align_words(Decoders& d, std::vector<ScriptWord>& words, const std::vector<int16_t>& pcm,
+                   std::vector<bool>& sil_before, std::vector<TimedWord>& spans, int32& score, int& frames) {
+    ps_decoder_t* ps = d.grammar ? d.grammar.get() : d.aligner.get();
+    logmath_t* lmath = ps_get_logmath(ps);
+    fsg_model_t* fsg = fsg_model_init(kAlignSearch, lmath, 1.0f, static_cast<int>(2 * words.size() + 2));
+    const int32 half = logmath_log(lmath, 0.5);
+    const int sil = fsg_model_word_add(fsg, "<sil>");
+    int state = 0;
+    auto optional_sil = [&](int from) {
+      fsg_model_trans_add(fsg, from, from + 1, half, sil);
+      fsg_model_null_trans_add(fsg, from, from + 1, half);
+      return from + 1;
+    };
+    state = optional_sil(state);
+    // A variant other than the first costs 1e-8 (the grammar shifts it to ~ -180, some 11 frames'
+    // worth): chosen only on clear evidence. Equal priors let the model swap reduced vowels and
+    // DH/TH in function words (PER 1.64% vs 1.46% at 1e-8 on 50 tuning sentences x 4 voices).
+    const int32 alt_lp = logmath_log(lmath, 1e-8);
+    for (const auto& w : words) {
+      fsg_model_trans_add(fsg, state, state + 1, 0, fsg_model_word_add(fsg, w.dict.c_str()));
+      for (const auto& a : w.alts) fsg_model_trans_add(fsg, state, state + 1, alt_lp, fsg_model_word_add(fsg, a.c_str()));
+      state = optional_sil(state + 1);
+    }
+    fsg->start_state = 0;
+    fsg->final_state = state;
+    ps_unset_search(ps, kAlignSearch);
+    if (ps_set_fsg(ps, kAlignSearch, fsg) < 0 || ps_set_search(ps, kAlignSearch) < 0)
+      fail(ErrorCode::internal, "PocketSphinx rejected the alignment grammar");
+    bool ok = ps_start_utt(ps) >= 0 && ps_process_raw(ps, pcm.data(), pcm.size(), FALSE, TRUE) >= 0 &&
+              ps_end_utt(ps) >= 0;
+    frames = ps_get_n_frames(ps);
+    if (!ok || !ps_get_hyp(ps, &score)) return false;
+    sil_before.assign(words.size() + 1, false);
+    spans.clear();
+    std::size_t done = 0;
+    for (ps_seg_t* seg = ps_seg_iter(ps); seg; seg = ps_seg_next(seg)) {
+      std::string w = ps_seg_word(seg);
+      int sf = 0, ef = 0;
+      ps_seg_frames(seg, &sf, &ef);
+      if (w == "(NULL)" || w == "<s>" || w == "</s>" || ef < sf) continue;
+      if (is_filler(w)) {  // <sil>, [NOISE], ... between words
+        sil_before[done] = true;
+        continue;
+      }
+      if (done >= words.size() ||
+          (w != words[done].dict && std::find(words[done].alts.begin(), words[done].alts.end(), w) == words[done].alts.end())) {
+        ps_seg_free(seg);
+        return false;
+      }
+      if (w != words[done].dict) {
+        char* pron = ps_lookup_word(ps, w.c_str());
+        if (!pron) {
+          ps_seg_free(seg);
+          return false;
+        }
+        words[done].dict = w;
+        words[done].phones = split_ws(pron);
+        std::free(pron);
+      }
+      spans.push_back({words[done].text, sf * kFrame, (ef + 1) * kFrame, 1.0});
+      ++done;
+    }
+    return done == words.size();  // fewer: the grammar did not fit
+  }
+
   // Internal route: PocketSphinx's state alignment (cross-word triphones, exact Viterbi).
   bool align_states(Decoders& d, const std::vector<ScriptWord>& words, const std::vector<bool>& sil_before,
                     const std::vector<int16_t>& pcm, Piece& out, int64_t& score) {
@@ -319,6 +434,8 @@ struct SpeechEngine::Impl {
     in::ps_search_s* search = ok ? in::state_align_search_init("persona-state-align", dl->config, dl->acmod, al) : nullptr;
     auto* sv = reinterpret_cast<in::ps_search_t*>(search);
     if (search) {
+      // The previous search's active senones would otherwise stay on and be scored every frame.
+      in::acmod_clear_active(dl->acmod);
       ok = in::acmod_start_utt(dl->acmod) >= 0 && sv->vt->start(search) >= 0;
       const int16_t* ptr = pcm.data();
       std::size_t n = pcm.size();
@@ -388,7 +505,8 @@ struct SpeechEngine::Impl {
   }
 
   // Share of the loud 10 ms frames (VAD's rule) that no speech phone of `piece` covers.
-  static double unaligned_share(const std::vector<int16_t>& pcm, const Piece& piece) {
+  template <class Spans>
+  static double unaligned_share(const std::vector<int16_t>& pcm, const Spans& spans) {
     const std::size_t n = pcm.size() / 160;
     if (n == 0) return 0.0;
     std::vector<float> db(n);
@@ -402,7 +520,7 @@ struct SpeechEngine::Impl {
     const VadConfig vad;
     const double thr = std::max<double>(sorted[n / 10] + vad.threshold_db, vad.min_speech_db);
     std::vector<char> covered(n, 0);
-    for (const auto& p : piece.phones)
+    for (const auto& p : spans)
       for (auto f = static_cast<std::size_t>(std::max(0.0, p.start / kFrame)); f < std::min<double>(n, p.end / kFrame); ++f)
         covered[f] = 1;
     std::size_t loud = 0, left = 0;
@@ -417,26 +535,43 @@ struct SpeechEngine::Impl {
   struct TranscriptResult {
     Piece piece;
     bool aligned = false;
-    double gap = 0;
+    double gap = 0;            // per frame below free phone decoding (when referenced)
+    bool referenced = false;   // the free phone reference pass ran
+    double score_per_frame = 0;
     double unaligned = 0;
     std::string route;
   };
 
-  TranscriptResult transcript(Decoders& d, const std::vector<ScriptWord>& words, const std::vector<int16_t>& pcm) {
+  // `check`: also score the script against free phone decoding (the mismatch test); recognize(),
+  // which aligns words it has just recognised, needs none.
+  TranscriptResult transcript(Decoders& d, std::vector<ScriptWord> words, const std::vector<int16_t>& pcm, bool check) {
     TranscriptResult r;
     int32 gscore = 0;
     int frames = 0;
     std::vector<bool> sil_before;
-    int32 pscore = 0;
-    Piece ref = phones(d, pcm, &pscore);
-    (void)ref;
-    bool ok = align_grammar(d, words, pcm, r.piece, sil_before, gscore, frames);
+    bool ok = false;
+    if (d.internal_ok) {
+      std::vector<TimedWord> spans;
+      ok = align_words(d, words, pcm, sil_before, spans, gscore, frames);
+      if (ok) {
+        r.piece.words = spans;
+        r.unaligned = unaligned_share(pcm, spans);
+      }
+    } else {
+      ok = align_grammar(d, words, pcm, r.piece, sil_before, gscore, frames);
+      if (ok) r.unaligned = unaligned_share(pcm, r.piece.phones);
+    }
     if (!ok) {
       r.gap = 1e9;
       return r;
     }
-    r.gap = frames > 0 ? double(pscore - gscore) / frames : 0.0;
-    r.unaligned = unaligned_share(pcm, r.piece);
+    r.score_per_frame = frames > 0 ? double(gscore) / frames : 0.0;
+    if (check && r.score_per_frame < cfg.reference_below_per_frame) {
+      int32 pscore = 0;
+      phones(d, pcm, &pscore);
+      r.gap = frames > 0 ? double(pscore - gscore) / frames : 0.0;
+      r.referenced = true;
+    }
     r.route = "phone-grammar";
     r.aligned = true;
     if (d.internal_ok) {
@@ -446,7 +581,14 @@ struct SpeechEngine::Impl {
         r.piece = std::move(sp);
         r.route = "state-alignment";
       } else {
-        log::debug("state alignment failed on an utterance; keeping the grammar alignment");
+        log::debug("state alignment failed on an utterance; using the phone grammar");
+        std::vector<bool> sb;
+        int32 s2 = 0;
+        int f2 = 0;
+        if (!align_grammar(d, words, pcm, r.piece, sb, s2, f2)) {
+          r.aligned = false;
+          r.gap = 1e9;
+        }
       }
     }
     return r;
@@ -486,7 +628,7 @@ struct SpeechEngine::Impl {
       }
       sw.push_back(std::move(s));
     }
-    TranscriptResult tr = transcript(d, sw, pcm);
+    TranscriptResult tr = transcript(d, sw, pcm, false);
     if (tr.aligned) {
       for (std::size_t i = 0; i < out.words.size() && i < tr.piece.words.size(); ++i) {
         out.words[i].start = tr.piece.words[i].start;
@@ -696,10 +838,12 @@ Result<Alignment> SpeechEngine::align_transcript(const AudioClip& clip, std::str
     auto pieces = impl_->run_pieces(clip, utts, [&](Decoders& d, const std::vector<int16_t>& pcm, std::size_t) {
       auto sw = impl_->prepare(d, words, &rep);
       if (sw.empty()) fail(ErrorCode::invalid_argument, "no word of the script can be pronounced");
-      tr = impl_->transcript(d, sw, pcm);
+      tr = impl_->transcript(d, std::move(sw), pcm, true);
       return tr.piece;
     });
     rep.score_gap_per_frame = tr.gap;
+    rep.score_per_frame = tr.score_per_frame;
+    rep.reference_scored = tr.referenced;
     rep.unaligned_speech = tr.unaligned;
     rep.route = tr.route;
     if (!tr.aligned || tr.gap > impl_->cfg.mismatch_per_frame || tr.unaligned > impl_->cfg.max_unaligned_speech) {

@@ -135,6 +135,7 @@ int acmod_start_utt(acmod_s* acmod);
 int acmod_end_utt(acmod_s* acmod);
 int acmod_process_raw(acmod_s* acmod, const int16_t** inout_raw, size_t* inout_n_samps, int full_utt);
 int acmod_advance(acmod_s* acmod);
+void acmod_clear_active(acmod_s* acmod);
 int32_t dict_wordid(dict_s* d, const char* word);
 }
 

@@ -237,6 +237,36 @@ TEST(Speech, WordsNotInCmudictUseLetterToSound) {
   EXPECT_GE(sc.share(), 0.7);
 }
 
+TEST(Speech, SpokenPronunciationVariantIsChosen) {
+  // cmudict: wind W AY N D, wind(2) W IH N D; flite says W IH N D. The word grammar must pick the
+  // second variant, and the phones must be that variant's.
+  const std::string text = "The cold wind blew across the field.";
+  auto s = test::speak(text);
+  AudioClip clip = test::to_clip(s);
+  AlignReport rep;
+  auto a = engine().align_transcript(clip, text, &rep);
+  ASSERT_TRUE(a) << a.error().describe();
+  EXPECT_FALSE(rep.script_mismatch);
+  ASSERT_EQ(a->words.size(), 7u);
+  ASSERT_EQ(a->words[2].word, "wind");
+  std::vector<std::string> got;
+  for (const auto& p : a->phones)
+    if (p.phone != "SIL" && p.start >= a->words[2].start - 1e-9 && p.end <= a->words[2].end + 1e-9) got.push_back(p.phone);
+  EXPECT_EQ(got, (std::vector<std::string>{"W", "IH", "N", "D"}));
+}
+
+TEST(Speech, CleanMatchingScriptSkipsTheReferencePass) {
+  // A script that scores well on its own needs no free phone decoding to be trusted.
+  auto s = test::speak(kSentences[4]);
+  AudioClip clip = test::to_clip(s);
+  AlignReport rep;
+  auto a = engine().align_transcript(clip, kSentences[4], &rep);
+  ASSERT_TRUE(a) << a.error().describe();
+  EXPECT_FALSE(rep.script_mismatch);
+  EXPECT_FALSE(rep.reference_scored) << rep.score_per_frame;
+  EXPECT_GE(rep.score_per_frame, engine().config().reference_below_per_frame);
+}
+
 TEST(Speech, NonAsciiScriptIsTransliteratedWithWarning) {
   const std::string spoken = "The cafe serves a fine creme brulee.";
   auto s = test::speak(spoken);

@@ -43,9 +43,16 @@ struct SpeechConfig {
   std::vector<std::string> recognizer_args;
   // Transcript mode: use PocketSphinx's internal state alignment when its layout check passes.
   bool internal_alignment = true;
+  // Transcript mode: a word's pronunciation is chosen, by the audio, among cmudict's variants and,
+  // when it differs from all of them, flite's lexicon entry (a second CMU-derived lexicon).
+  bool flite_variants = true;
   // A script whose alignment scores this much worse per frame than free phone decoding does not
   // match the audio (log base 1.0001 units / frame; docs/speech.md).
   double mismatch_per_frame = 15.0;
+  // The free phone decoding pass behind that test runs only for scripts whose grammar path scores
+  // below this per frame: free phone decoding was never seen above -13.8 per frame, so a script
+  // scoring better cannot be 15 worse; wrong scripts score below -36 (docs/speech.md).
+  double reference_below_per_frame = -25.0;
   // ... or whose phones leave more than this share of the loud (speech) frames as silence.
   double max_unaligned_speech = 0.35;
 };
@@ -55,7 +62,9 @@ struct AlignReport {
   std::string route;               // "state-alignment", "phone-grammar" or "recognition"
   bool script_mismatch = false;    // the script does not fit the audio
   bool used_recognition = false;   // so the result came from recognition instead
-  double score_gap_per_frame = 0;  // alignment vs free phone decoding, per frame (>= 0 is worse)
+  double score_per_frame = 0;      // the script grammar's path score per frame
+  bool reference_scored = false;   // free phone decoding ran (only for scores below reference_below_per_frame)
+  double score_gap_per_frame = 0;  // alignment vs free phone decoding, per frame (>= 0 is worse); 0 unless scored
   double unaligned_speech = 0;     // share of loud frames the script's phones leave as silence
   std::vector<std::string> lts_words;  // words pronounced by letter-to-sound rules
   std::vector<std::string> warnings;   // everything also logged as a warning
