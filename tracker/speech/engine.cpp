@@ -24,6 +24,7 @@ namespace {
 constexpr double kFrame = 0.01;  // PocketSphinx frames: 10 ms
 const char* const kAlignSearch = "persona-align";
 const char* const kPhoneSearch = "persona-phones";
+constexpr double kPieceS = 10.0;  // target piece length for the state alignment of long audio
 
 void ps_log(void*, err_lvl_t, const char* fmt, ...) {
   // PocketSphinx's chatter goes to debug; persona reports failures itself.
@@ -148,7 +149,7 @@ struct SpeechEngine::Impl {
       // The word grammar only places silences and picks variants before the exact state alignment:
       // scores on every other frame (-ds 2) and from 4 Gaussians halve its cost at no measured loss.
       auto gargs = base_args();
-      gargs.insert(gargs.end(), {"-fsgusealtpron", "no", "-ds", "2", "-topn", "4"});
+      gargs.insert(gargs.end(), {"-fsgusealtpron", "no", "-ds", "2", "-topn", "4", "-bestpath", "no"});
       gargs.insert(gargs.end(), cfg.aligner_args.begin(), cfg.aligner_args.end());
       d->grammar = make_decoder(gargs);
     }
@@ -341,8 +342,11 @@ struct SpeechEngine::Impl {
   // Grammar of the script's words, optional silence between words; PocketSphinx adds each word's
   // cmudict variants ("word(2)") as alternatives (-fsgusealtpron), so the path picks the variant
   // spoken and `words` is updated to it. Gives the silence positions, word spans and a path score.
+  // `pauses`, when given: per gap (before word k, k = 0..n) the silence found there, in seconds
+  // ({-1, -1} for none).
   bool align_words(Decoders& d, std::vector<ScriptWord>& words, const std::vector<int16_t>& pcm,
-                   std::vector<bool>& sil_before, std::vector<TimedWord>& spans, int32& score, int& frames) {
+                   std::vector<bool>& sil_before, std::vector<TimedWord>& spans, int32& score, int& frames,
+                   std::vector<std::pair<double, double>>* pauses = nullptr, std::size_t* prefix = nullptr) {
     ps_decoder_t* ps = d.grammar ? d.grammar.get() : d.aligner.get();
     logmath_t* lmath = ps_get_logmath(ps);
     fsg_model_t* fsg = fsg_model_init(kAlignSearch, lmath, 1.0f, static_cast<int>(2 * words.size() + 2));
@@ -364,6 +368,14 @@ struct SpeechEngine::Impl {
       for (const auto& a : w.alts) fsg_model_trans_add(fsg, state, state + 1, alt_lp, fsg_model_word_add(fsg, a.c_str()));
       state = optional_sil(state + 1);
     }
+    if (prefix) {
+      // The audio may end after any word (a window of a longer file): every word end may finish.
+      for (std::size_t k = 0; k + 1 < words.size(); ++k) {
+        const int end = 2 * static_cast<int>(k) + 2;
+        fsg_model_null_trans_add(fsg, end, state, half);
+        fsg_model_trans_add(fsg, end, state, half, sil);
+      }
+    }
     fsg->start_state = 0;
     fsg->final_state = state;
     ps_unset_search(ps, kAlignSearch);
@@ -374,6 +386,7 @@ struct SpeechEngine::Impl {
     frames = ps_get_n_frames(ps);
     if (!ok || !ps_get_hyp(ps, &score)) return false;
     sil_before.assign(words.size() + 1, false);
+    if (pauses) pauses->assign(words.size() + 1, {-1.0, -1.0});
     spans.clear();
     std::size_t done = 0;
     for (ps_seg_t* seg = ps_seg_iter(ps); seg; seg = ps_seg_next(seg)) {
@@ -383,6 +396,11 @@ struct SpeechEngine::Impl {
       if (w == "(NULL)" || w == "<s>" || w == "</s>" || ef < sf) continue;
       if (is_filler(w)) {  // <sil>, [NOISE], ... between words
         sil_before[done] = true;
+        if (pauses) {
+          auto& p = (*pauses)[done];
+          if (p.first < 0) p.first = sf * kFrame;
+          p.second = (ef + 1) * kFrame;
+        }
         continue;
       }
       if (done >= words.size() ||
@@ -402,6 +420,10 @@ struct SpeechEngine::Impl {
       }
       spans.push_back({words[done].text, sf * kFrame, (ef + 1) * kFrame, 1.0});
       ++done;
+    }
+    if (prefix) {
+      *prefix = done;
+      return done > 0;
     }
     return done == words.size();  // fewer: the grammar did not fit
   }
@@ -647,6 +669,170 @@ struct SpeechEngine::Impl {
     return out;
   }
 
+  // Audio longer than max_utterance_s: the word grammar runs over the whole file (no int16 frame
+  // counts there), the script is cut at pauses between words into pieces of at most
+  // max_utterance_s, and the pieces are state-aligned in parallel. False when no such cut exists.
+  bool align_long(const AudioClip& clip, const std::vector<std::string>& text, AlignReport& rep,
+                  TranscriptResult& tr, std::vector<Utterance>& utts, std::vector<Piece>& pieces) {
+    const double max_s = std::min(cfg.max_utterance_s, 120.0);
+    const double total = clip.duration();
+    std::vector<ScriptWord> words;
+    std::vector<bool> sil_before;
+    std::vector<TimedWord> spans;
+    std::vector<std::size_t> cut_word{0};
+    std::vector<double> cut_time{0.0};
+    double gscore = 0;
+    double frames = 0;
+    {
+      auto d = take();
+      struct Back {
+        Impl& impl;
+        std::unique_ptr<Decoders>& d;
+        ~Back() { impl.give(std::move(d)); }
+      } back{*this, d};
+      if (!d->internal_ok) return false;
+      words = prepare(*d, text, &rep);
+      if (words.empty()) fail(ErrorCode::invalid_argument, "no word of the script can be pronounced");
+      const std::size_t n = words.size();
+      sil_before.assign(n + 1, false);
+      // Windows of at most max_s: the word grammar's cost per frame grows with its length, so a
+      // whole-file grammar would be quadratic. Each window's grammar may end after any word; the
+      // window is kept up to its last pause (1 s or more before its end) and the next starts there.
+      while (cut_word.back() < n) {
+        const std::size_t k0 = cut_word.back();
+        const double t0 = cut_time.back();
+        const bool last = total - t0 <= max_s;
+        const double t1 = last ? total : t0 + max_s;
+        // The grammar holds ~3 words a second of window (speech is rarely faster); when its path
+        // uses them all before the window ends, it is retried with twice as many.
+        std::size_t m = last ? n - k0 : std::min(n - k0, static_cast<std::size_t>(max_s * 3) + 8);
+        const auto b = static_cast<std::size_t>(std::llround(t0 * kSpeechRate));
+        const auto e = std::min(clip.samples.size(), static_cast<std::size_t>(std::llround(t1 * kSpeechRate)));
+        const std::vector<int16_t> pcm = clip.to_int16(b, e);
+        std::vector<ScriptWord> sub;
+        std::vector<bool> sb;
+        std::vector<TimedWord> sp;
+        std::vector<std::pair<double, double>> pauses;
+        int32 score = 0;
+        int nf = 0;
+        std::size_t done = 0;
+        const bool prefix = !last;
+        for (;;) {
+          sub.assign(words.begin() + static_cast<std::ptrdiff_t>(k0), words.begin() + static_cast<std::ptrdiff_t>(k0 + m));
+          if (!align_words(*d, sub, pcm, sb, sp, score, nf, &pauses, prefix ? &done : nullptr)) {
+            tr.aligned = false;
+            tr.gap = 1e9;
+            return true;  // the script does not fit: a mismatch, not a cutting problem
+          }
+          if (!prefix || done < m || m == n - k0) break;
+          m = std::min(n - k0, 2 * m);
+        }
+        if (!prefix) done = sub.size();
+        // Where this window's kept part ends: at the end of the file, after the script's last word
+        // when it ends well inside the window (the rest is silence, or unaligned speech), else in
+        // the middle of the last pause 1 s or more before the window's end.
+        std::size_t keep = done;
+        double cut = t1;
+        const bool finished = done == n - k0 && (last || sp.back().end + t0 < t1 - 1.0);
+        if (!finished) {
+          keep = 0;
+          for (std::size_t k = done - 1; k >= 1; --k) {
+            if (pauses[k].first < 0) continue;
+            const double mid = t0 + 0.5 * (pauses[k].first + pauses[k].second);
+            if (mid <= t1 - 1.0) {
+              keep = k;
+              cut = mid;
+              break;
+            }
+          }
+          if (keep == 0) return false;  // no pause to cut at
+        }
+        for (std::size_t k = 0; k < keep; ++k) {
+          words[k0 + k] = sub[k];
+          spans.push_back({sp[k].word, sp[k].start + t0, sp[k].end + t0, 1.0});
+          sil_before[k0 + k] = sil_before[k0 + k] || sb[k];
+        }
+        if (finished) sil_before[n] = last ? sb[keep] : true;
+        gscore += score * (double(keep) / double(done));
+        frames += nf * (double(keep) / double(done));
+        // The kept part is cut again at pauses into pieces of ~10 s: the state alignment scores
+        // every senone of its script on every frame, so its cost per frame grows with the piece.
+        double start = t0;
+        std::size_t best = 0;
+        double best_t = 0;
+        for (std::size_t k = 1; k < keep; ++k) {
+          if (sp[k - 1].end + t0 - start > kPieceS && best > 0) {
+            cut_word.push_back(k0 + best);
+            cut_time.push_back(best_t);
+            start = best_t;
+            best = 0;
+          }
+          if (pauses[k].first >= 0) {
+            best = k;
+            best_t = t0 + 0.5 * (pauses[k].first + pauses[k].second);
+          }
+        }
+        if (cut - start > kPieceS && best > 0) {
+          cut_word.push_back(k0 + best);
+          cut_time.push_back(best_t);
+        }
+        cut_word.push_back(k0 + keep);
+        cut_time.push_back(cut);
+      }
+      tr.unaligned = unaligned_share(clip.to_int16(), spans);
+    }
+    tr.aligned = true;
+    tr.route = "state-alignment";
+    tr.score_per_frame = frames > 0 ? gscore / frames : 0.0;
+    utts.clear();
+    for (std::size_t i = 0; i + 1 < cut_time.size(); ++i) {
+      auto b = static_cast<std::size_t>(std::llround(cut_time[i] * kSpeechRate));
+      auto e = std::min(clip.samples.size(), static_cast<std::size_t>(std::llround(cut_time[i + 1] * kSpeechRate)));
+      utts.push_back({b, e});
+    }
+    // Free phone decoding as the mismatch reference, summed over the pieces, only when needed.
+    std::vector<int32> pscores(utts.size(), 0);
+    std::vector<int> pframes(utts.size(), 0);
+    const bool check = tr.score_per_frame < cfg.reference_below_per_frame;
+    pieces = run_pieces(clip, utts, [&](Decoders& d, const std::vector<int16_t>& pcm, std::size_t i) {
+      const std::size_t w0 = cut_word[i], w1 = cut_word[i + 1];
+      std::vector<ScriptWord> pw(words.begin() + static_cast<std::ptrdiff_t>(w0), words.begin() + static_cast<std::ptrdiff_t>(w1));
+      // A piece starts and ends inside a pause (the file's first and last gaps as found).
+      std::vector<bool> sb(sil_before.begin() + static_cast<std::ptrdiff_t>(w0), sil_before.begin() + static_cast<std::ptrdiff_t>(w1) + 1);
+      sb.front() = i == 0 ? sil_before.front() : true;
+      sb.back() = i + 1 == utts.size() ? sil_before.back() : true;
+      for (auto& w : pw) {  // letter-to-sound and flite entries exist only in the first decoder's dictionary
+        w.alts.clear();
+        std::string joined;
+        for (auto& ph : w.phones) joined += (joined.empty() ? "" : " ") + ph;
+        ensure_word(d, w.dict, joined);
+      }
+      Piece out;
+      int64_t sscore = 0;
+      if (!align_states(d, pw, sb, pcm, out, sscore)) {
+        log::debug("state alignment failed on piece {}; aligning it on its own", i);
+        auto r = transcript(d, pw, pcm, false);
+        if (!r.aligned) fail(ErrorCode::internal, "a piece of the script could not be aligned");
+        out = std::move(r.piece);
+      }
+      if (check) {
+        phones(d, pcm, &pscores[i]);
+        pframes[i] = ps_get_n_frames(d.aligner.get());
+      }
+      return out;
+    });
+    if (check) {
+      double p = 0;
+      for (auto v : pscores) p += v;
+      int all = 0;
+      for (auto f : pframes) all += f;
+      tr.gap = all > 0 ? p / all - tr.score_per_frame : 0.0;
+      tr.referenced = true;
+    }
+    log::info("aligned {:.0f} s of audio to its script in {} pieces cut at pauses", total, utts.size());
+    return true;
+  }
+
   // Whether any 10 ms frame of [b, e) is louder than VAD's absolute floor: digital silence makes
   // the decoders hallucinate words (CMN on zeros), so such pieces are not decoded at all.
   static bool audible(const AudioClip& clip, std::size_t b, std::size_t e) {
@@ -811,18 +997,6 @@ Result<Alignment> SpeechEngine::align_transcript(const AudioClip& clip, std::str
     if (clip.samples.empty()) fail(ErrorCode::invalid_data, "the audio holds no samples");
     std::vector<std::string> words = normalize_text(text, &rep.warnings);
     if (words.empty()) fail(ErrorCode::invalid_argument, "the script has no words to align");
-    if (clip.duration() > impl_->cfg.max_utterance_s) {
-      // TODO-free rule: a long script cannot be split reliably without anchors; say so and recognise.
-      std::string msg = fmt::format("audio of {:.0f} s is longer than the {:.0f} s one script can be aligned to at once; "
-                                    "using recognition instead", clip.duration(), impl_->cfg.max_utterance_s);
-      log::warn("{}", msg);
-      rep.warnings.push_back(msg);
-      rep.used_recognition = true;
-      rep.route = "recognition";
-      auto r = recognize(clip);
-      if (!r) throw Exception(r.error());
-      return std::move(r.value());
-    }
     if (!Impl::audible(clip, 0, clip.samples.size())) {
       rep.script_mismatch = true;
       rep.used_recognition = true;
@@ -832,15 +1006,31 @@ Result<Alignment> SpeechEngine::align_transcript(const AudioClip& clip, std::str
       rep.warnings.push_back(msg);
       return impl_->silence(clip);
     }
-    Utterance whole{0, clip.samples.size()};
-    std::vector<Utterance> utts{whole};
     Impl::TranscriptResult tr;
-    auto pieces = impl_->run_pieces(clip, utts, [&](Decoders& d, const std::vector<int16_t>& pcm, std::size_t) {
-      auto sw = impl_->prepare(d, words, &rep);
-      if (sw.empty()) fail(ErrorCode::invalid_argument, "no word of the script can be pronounced");
-      tr = impl_->transcript(d, std::move(sw), pcm, true);
-      return tr.piece;
-    });
+    std::vector<Utterance> utts;
+    std::vector<Piece> pieces;
+    if (clip.duration() > impl_->cfg.max_utterance_s) {
+      if (!impl_->align_long(clip, words, rep, tr, utts, pieces)) {
+        std::string msg = fmt::format("audio of {:.0f} s cannot be cut at pauses between the script's words into pieces "
+                                      "of at most {:.0f} s; using recognition instead", clip.duration(),
+                                      impl_->cfg.max_utterance_s);
+        log::warn("{}", msg);
+        rep.warnings.push_back(msg);
+        rep.used_recognition = true;
+        rep.route = "recognition";
+        auto r = recognize(clip);
+        if (!r) throw Exception(r.error());
+        return std::move(r.value());
+      }
+    } else {
+      utts.push_back(Utterance{0, clip.samples.size()});
+      pieces = impl_->run_pieces(clip, utts, [&](Decoders& d, const std::vector<int16_t>& pcm, std::size_t) {
+        auto sw = impl_->prepare(d, words, &rep);
+        if (sw.empty()) fail(ErrorCode::invalid_argument, "no word of the script can be pronounced");
+        tr = impl_->transcript(d, std::move(sw), pcm, true);
+        return tr.piece;
+      });
+    }
     rep.score_gap_per_frame = tr.gap;
     rep.score_per_frame = tr.score_per_frame;
     rep.reference_scored = tr.referenced;

@@ -267,6 +267,129 @@ TEST(Speech, CleanMatchingScriptSkipsTheReferencePass) {
   EXPECT_GE(rep.score_per_frame, engine().config().reference_below_per_frame);
 }
 
+// flite sentences one after another (each with flite's own pauses), truth on the joint clock.
+test::FliteSpeech concatenated(const std::vector<std::string>& texts, const std::string& voice, std::string& script) {
+  test::FliteSpeech all;
+  for (const auto& t : texts) {
+    auto s = test::speak(t, voice);
+    const double off = double(all.samples.size()) / s.rate;
+    all.rate = s.rate;
+    all.samples.insert(all.samples.end(), s.samples.begin(), s.samples.end());
+    for (auto p : s.phones) all.phones.push_back({p.phone, p.start + off, p.end + off});
+    script += (script.empty() ? "" : " ") + t;
+  }
+  return all;
+}
+
+TEST(Speech, TranscriptLongerThanOnePieceIsCutAtPauses) {
+  // Longer than max_utterance_s: cut at pauses, the pieces aligned apart, boundaries as good as for
+  // the sentences aligned one by one.
+  std::vector<std::string> texts(std::begin(kSentences), std::end(kSentences));
+  texts.insert(texts.end(), std::begin(kSentences), std::begin(kSentences) + 4);
+  std::string script;
+  auto s = concatenated(texts, "slt", script);
+  AudioClip clip = test::to_clip(s);
+  ASSERT_GT(clip.duration(), engine().config().max_utterance_s);
+  AlignReport rep;
+  auto a = engine().align_transcript(clip, script, &rep);
+  ASSERT_TRUE(a) << a.error().describe();
+  EXPECT_FALSE(rep.script_mismatch) << rep.score_per_frame << " " << rep.score_gap_per_frame;
+  EXPECT_FALSE(rep.used_recognition);
+  EXPECT_EQ(rep.route, "state-alignment");
+  EXPECT_TRUE(rep.warnings.empty());
+  expect_contiguous(*a, clip.duration());
+  EXPECT_EQ(a->words.size(), normalize_text(script).size());
+  for (std::size_t i = 1; i < a->words.size(); ++i) EXPECT_GE(a->words[i].start, a->words[i - 1].end - 1e-9) << i;
+  auto sc = test::score_boundaries(s.phones, a->phones, 0.020);
+  test::BoundaryScore one;
+  for (const auto& t : texts) {
+    auto u = test::speak(t, "slt");
+    auto b = engine().align_transcript(test::to_clip(u), t);
+    ASSERT_TRUE(b);
+    auto x = test::score_boundaries(u.phones, b->phones, 0.020);
+    one.boundaries += x.boundaries;
+    one.within += x.within;
+    one.ref_phones += x.ref_phones;
+    one.errors += x.errors;
+  }
+  std::printf("long (%.0f s): %.1f%% of %zu boundaries within 20 ms, PER %.1f%%; one by one: %.1f%%, PER %.1f%%\n",
+              clip.duration(), 100 * sc.share(), sc.boundaries, 100 * sc.per(), 100 * one.share(), 100 * one.per());
+  EXPECT_GE(sc.share(), one.share() - 0.02);
+  EXPECT_LE(sc.per(), one.per() + 0.01);
+}
+
+TEST(Speech, LongTranscriptWithSmallPiecesAndLetterToSound) {
+  // Many pieces (8 s at most) on several threads; a letter-to-sound word must reach every decoder.
+  SpeechConfig cfg;
+  cfg.max_utterance_s = 8;
+  cfg.threads = 2;
+  auto e = SpeechEngine::create(cfg);
+  ASSERT_TRUE(e) << e.error().describe();
+  std::vector<std::string> texts(std::begin(kSentences), std::begin(kSentences) + 6);
+  texts.push_back("The zorblax canoe slid on the smooth flimbertons.");
+  std::string script;
+  auto s = concatenated(texts, "slt", script);
+  AudioClip clip = test::to_clip(s);
+  AlignReport rep;
+  auto a = e->align_transcript(clip, script, &rep);
+  ASSERT_TRUE(a) << a.error().describe();
+  EXPECT_FALSE(rep.used_recognition);
+  EXPECT_EQ(rep.lts_words.size(), 2u);
+  expect_contiguous(*a, clip.duration());
+  EXPECT_EQ(a->words.size(), normalize_text(script).size());
+  auto sc = test::score_boundaries(s.phones, a->phones, 0.020);
+  std::printf("long, 8 s pieces: %.1f%% of %zu boundaries within 20 ms\n", 100 * sc.share(), sc.boundaries);
+  EXPECT_GE(sc.share(), 0.8);
+}
+
+TEST(Speech, TenMinuteTranscriptKeepsTimingToTheEnd) {
+  // The word grammar spans the whole file: its frame counts must not wrap, and the last sentence's
+  // boundaries must be as good as the first's.
+  std::vector<std::string> texts;
+  while (texts.size() < 240) texts.push_back(kSentences[texts.size() % 10]);
+  std::string script;
+  auto s = concatenated(texts, "slt", script);
+  AudioClip clip = test::to_clip(s);
+  ASSERT_GE(clip.duration(), 540.0);
+  AlignReport rep;
+  const auto c0 = std::clock();
+  auto a = engine().align_transcript(clip, script, &rep);
+  const double cpu = double(std::clock() - c0) / CLOCKS_PER_SEC;
+  ASSERT_TRUE(a) << a.error().describe();
+  EXPECT_FALSE(rep.used_recognition);
+  expect_contiguous(*a, clip.duration());
+  ASSERT_EQ(a->words.size(), normalize_text(script).size());
+  // The last 20 sentences on their own.
+  const double from = a->words[a->words.size() - 160].start - 0.3;
+  std::vector<TimedPhone> truth, hyp;
+  for (const auto& p : s.phones)
+    if (p.start >= from) truth.push_back(p);
+  for (const auto& p : a->phones)
+    if (p.start >= from) hyp.push_back(p);
+  auto sc = test::score_boundaries(truth, hyp, 0.020);
+  auto all = test::score_boundaries(s.phones, a->phones, 0.020);
+  std::printf("10 min transcript (%.0f s): %.1f%% within 20 ms overall, %.1f%% at the end; %.3f x real time CPU; score %.1f/frame%s\n",
+              clip.duration(), 100 * all.share(), 100 * sc.share(), cpu / clip.duration(), rep.score_per_frame,
+              rep.reference_scored ? ", reference scored" : "");
+  EXPECT_GE(all.share(), 0.8);
+  EXPECT_GE(sc.share(), 0.8);
+}
+
+TEST(Speech, LongAudioWithWrongScriptIsAMismatch) {
+  std::vector<std::string> texts(std::begin(kSentences), std::end(kSentences));
+  texts.insert(texts.end(), std::begin(kSentences), std::begin(kSentences) + 4);
+  std::string script;
+  auto s = concatenated(texts, "slt", script);
+  AudioClip clip = test::to_clip(s);
+  AlignReport rep;
+  std::string wrong;
+  for (int k = 0; k < 14; ++k) wrong += std::string(kSentences[(k + 5) % 10]) + " ";
+  auto a = engine().align_transcript(clip, wrong, &rep);
+  ASSERT_TRUE(a) << a.error().describe();
+  EXPECT_TRUE(rep.script_mismatch);
+  EXPECT_TRUE(rep.used_recognition);
+}
+
 TEST(Speech, NonAsciiScriptIsTransliteratedWithWarning) {
   const std::string spoken = "The cafe serves a fine creme brulee.";
   auto s = test::speak(spoken);
