@@ -24,7 +24,9 @@ namespace {
 constexpr double kFrame = 0.01;  // PocketSphinx frames: 10 ms
 const char* const kAlignSearch = "persona-align";
 const char* const kPhoneSearch = "persona-phones";
-constexpr double kPieceS = 10.0;  // target piece length for the state alignment of long audio
+// Target piece length for the state alignment of long audio: 0.034 x real time on 10 min at 5 s,
+// 0.038 at 10 s, 0.046 at 30 s (one grammar window each).
+constexpr double kPieceS = 5.0;
 
 void ps_log(void*, err_lvl_t, const char* fmt, ...) {
   // PocketSphinx's chatter goes to debug; persona reports failures itself.
@@ -755,7 +757,7 @@ struct SpeechEngine::Impl {
         if (finished) sil_before[n] = last ? sb[keep] : true;
         gscore += score * (double(keep) / double(done));
         frames += nf * (double(keep) / double(done));
-        // The kept part is cut again at pauses into pieces of ~10 s: the state alignment scores
+        // The kept part is cut again at pauses into pieces of ~kPieceS: the state alignment scores
         // every senone of its script on every frame, so its cost per frame grows with the piece.
         double start = t0;
         std::size_t best = 0;

@@ -27,7 +27,9 @@ struct SpeechConfig {
   // Empty: $PERSONA_POCKETSPHINX_MODEL_DIR, else the folder configured at build time.
   std::filesystem::path model_dir;
   unsigned threads = 0;           // decoding threads; 0: one per core
-  double max_utterance_s = 30.0;  // long audio is cut at pauses into pieces at most this long
+  // Long audio is cut at pauses into pieces at most this long. Transcript mode on longer audio runs its
+  // word grammar in windows of this length and cuts the script at pauses between its words.
+  double max_utterance_s = 30.0;
   // Recognition settings, chosen by measurement (docs/speech.md).
   double lm_weight = 8.0;
   double beam = 1e-60;
