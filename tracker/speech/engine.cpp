@@ -25,6 +25,9 @@ namespace {
 constexpr double kFrame = 0.01;  // PocketSphinx frames: 10 ms
 const char* const kAlignSearch = "persona-align";
 const char* const kPhoneSearch = "persona-phones";
+// Target piece length for the state alignment of long audio: 0.034 x real time on 10 min at 5 s,
+// 0.038 at 10 s, 0.046 at 30 s (one grammar window each).
+constexpr double kPieceS = 5.0;
 
 void ps_log(void*, err_lvl_t, const char* fmt, ...) {
   // PocketSphinx's chatter goes to debug; persona reports failures itself.
@@ -102,11 +105,13 @@ struct ScriptWord {
   std::string text;    // as written (normalised)
   std::string dict;    // the decoder's dictionary entry
   std::vector<std::string> phones;
+  std::vector<std::string> alts;  // further entries the word grammar may choose instead (variants)
 };
 
 // Decoders of one thread.
 struct Decoders {
   PsPtr aligner;     // no LM: phone grammar, allphone, state alignment
+  PsPtr grammar;     // the word grammar pass, with cheaper acoustic scoring
   PsPtr recognizer;  // trigram LM (made on first use)
   bool internal_ok = false;
   int added = 0;
@@ -131,7 +136,7 @@ struct SpeechEngine::Impl {
     // Context-independent phone loop: ~100x faster than the triphone one (0.04 vs 5 x real time here).
     // -topn 8: more Gaussians per frame than the default 4 sharpen the boundaries (measured).
     // -lw 1: a light phone LM gives the fewest phone errors in free phone decoding (measured).
-    args.insert(args.end(), {"-allphone_ci", "yes", "-topn", "8", "-lw", "1"});
+    args.insert(args.end(), {"-allphone_ci", "yes", "-topn", "8", "-lw", "1", "-fsgusealtpron", "no"});
     args.insert(args.end(), cfg.aligner_args.begin(), cfg.aligner_args.end());
     d->aligner = make_decoder(args);
     ps_decoder_t* ps = d->aligner.get();
@@ -142,6 +147,14 @@ struct SpeechEngine::Impl {
     for (std::size_t i = 0; i < kNumPhones; ++i) {
       std::string w = "ph-" + lower(std::string(kPhoneNames[i]));
       if (!ps_lookup_word(ps, w.c_str())) ps_add_word(ps, w.c_str(), std::string(kPhoneNames[i]).c_str(), FALSE);
+    }
+    if (cfg.internal_alignment) {
+      // The word grammar only places silences and picks variants before the exact state alignment:
+      // scores on every other frame (-ds 2) and from 4 Gaussians halve its cost at no measured loss.
+      auto gargs = base_args();
+      gargs.insert(gargs.end(), {"-fsgusealtpron", "no", "-ds", "2", "-topn", "4", "-bestpath", "no"});
+      gargs.insert(gargs.end(), cfg.aligner_args.begin(), cfg.aligner_args.end());
+      d->grammar = make_decoder(gargs);
     }
     if (cfg.internal_alignment) {
       std::string why;
@@ -180,6 +193,17 @@ struct SpeechEngine::Impl {
     return d.recognizer.get();
   }
 
+  // Adds `name` with pronunciation `phones` to the decoders' dictionaries unless there.
+  void ensure_word(Decoders& d, const std::string& name, const std::string& phones) {
+    for (ps_decoder_t* ps : {d.aligner.get(), d.grammar.get()}) {
+      if (!ps) continue;
+      char* have = ps_lookup_word(ps, name.c_str());
+      if (have) std::free(have);
+      else if (ps_add_word(ps, name.c_str(), phones.c_str(), FALSE) < 0)
+        fail(ErrorCode::internal, "cannot add a pronunciation for '" + name + "'");
+    }
+  }
+
   // Pronunciation of each script word, adding letter-to-sound words to the aligner's dictionary.
   std::vector<ScriptWord> prepare(Decoders& d, const std::vector<std::string>& words, AlignReport* report) {
     std::vector<ScriptWord> out;
@@ -192,6 +216,26 @@ struct SpeechEngine::Impl {
         sw.dict = w;
         for (auto& p : split_ws(pron)) sw.phones.push_back(p);
         std::free(pron);
+        std::vector<std::vector<std::string>> seen{sw.phones};
+        for (int k = 2;; ++k) {  // cmudict's variants: word(2), word(3), ...
+          std::string alt = fmt::format("{}({})", w, k);
+          char* ap = ps_lookup_word(ps, alt.c_str());
+          if (!ap) break;
+          seen.push_back(split_ws(ap));
+          std::free(ap);
+          sw.alts.push_back(alt);
+        }
+        if (cfg.flite_variants) {
+          // flite's lexicon as one more variant where it differs from all of cmudict's.
+          auto fp = flite_pronounce(w);
+          if (!fp.empty() && std::find(seen.begin(), seen.end(), fp) == seen.end()) {
+            std::string joined;
+            for (auto& ph : fp) joined += (joined.empty() ? "" : " ") + ph;
+            std::string name = w + "(persona-flite)";
+            ensure_word(d, name, joined);
+            sw.alts.push_back(name);
+          }
+        }
       } else {
         Pronunciation p = lexicon.pronounce(w);
         if (p.phones.empty()) continue;
@@ -210,6 +254,12 @@ struct SpeechEngine::Impl {
           char* again = ps_lookup_word(ps, sw.dict.c_str());
           if (again) std::free(again);
           else if (ps_add_word(ps, sw.dict.c_str(), joined.c_str(), FALSE) < 0)
+            fail(ErrorCode::internal, "cannot add a pronunciation for '" + w + "'");
+        }
+        if (d.grammar) {
+          char* g = ps_lookup_word(d.grammar.get(), sw.dict.c_str());
+          if (g) std::free(g);
+          else if (ps_add_word(d.grammar.get(), sw.dict.c_str(), joined.c_str(), FALSE) < 0)
             fail(ErrorCode::internal, "cannot add a pronunciation for '" + w + "'");
         }
         if (report && std::find(report->lts_words.begin(), report->lts_words.end(), w) == report->lts_words.end()) {
@@ -292,6 +342,115 @@ struct SpeechEngine::Impl {
     return true;
   }
 
+  // Grammar of the script's words, optional silence between words; PocketSphinx adds each word's
+  // cmudict variants ("word(2)") as alternatives (-fsgusealtpron), so the path picks the variant
+  // spoken and `words` is updated to it. Gives the silence positions, word spans and a path score.
+  // `pauses`, when given: per gap (before word k, k = 0..n) the silence found there, in seconds
+  // ({-1, -1} for none).
+  bool align_words(Decoders& d, std::vector<ScriptWord>& words, const std::vector<int16_t>& pcm,
+                   std::vector<bool>& sil_before, std::vector<TimedWord>& spans, int32& score, int& frames,
+                   std::vector<std::pair<double, double>>* pauses = nullptr, std::size_t* prefix = nullptr) {
+    ps_decoder_t* ps = d.grammar ? d.grammar.get() : d.aligner.get();
+    logmath_t* lmath = ps_get_logmath(ps);
+    fsg_model_t* fsg = fsg_model_init(kAlignSearch, lmath, 1.0f, static_cast<int>(2 * words.size() + 2));
+    const int32 half = logmath_log(lmath, 0.5);
+    const int sil = fsg_model_word_add(fsg, "<sil>");
+    int state = 0;
+    auto optional_sil = [&](int from) {
+      fsg_model_trans_add(fsg, from, from + 1, half, sil);
+      fsg_model_null_trans_add(fsg, from, from + 1, half);
+      return from + 1;
+    };
+    state = optional_sil(state);
+    // A variant other than the first costs 1e-8 (the grammar shifts it to ~ -180, some 11 frames'
+    // worth): chosen only on clear evidence. Equal priors let the model swap reduced vowels and
+    // DH/TH in function words (PER 1.64% vs 1.46% at 1e-8 on 50 tuning sentences x 4 voices).
+    const int32 alt_lp = logmath_log(lmath, 1e-8);
+    for (const auto& w : words) {
+      fsg_model_trans_add(fsg, state, state + 1, 0, fsg_model_word_add(fsg, w.dict.c_str()));
+      for (const auto& a : w.alts) fsg_model_trans_add(fsg, state, state + 1, alt_lp, fsg_model_word_add(fsg, a.c_str()));
+      state = optional_sil(state + 1);
+    }
+    if (prefix) {
+      // The audio may end after any word (a window of a longer file): every word end may finish.
+      for (std::size_t k = 0; k + 1 < words.size(); ++k) {
+        const int end = 2 * static_cast<int>(k) + 2;
+        fsg_model_null_trans_add(fsg, end, state, half);
+        fsg_model_trans_add(fsg, end, state, half, sil);
+      }
+    }
+    fsg->start_state = 0;
+    fsg->final_state = state;
+    ps_unset_search(ps, kAlignSearch);
+    if (ps_set_fsg(ps, kAlignSearch, fsg) < 0 || ps_set_search(ps, kAlignSearch) < 0)
+      fail(ErrorCode::internal, "PocketSphinx rejected the alignment grammar");
+    bool ok = ps_start_utt(ps) >= 0 && ps_process_raw(ps, pcm.data(), pcm.size(), FALSE, TRUE) >= 0 &&
+              ps_end_utt(ps) >= 0;
+    frames = ps_get_n_frames(ps);
+    if (!ok || !ps_get_hyp(ps, &score)) {
+      // Pruning can lose the one path of a long grammar: once more with beams 1e-32 wider (the
+      // search reads them from the configuration when the grammar is set).
+      cmd_ln_t* config = ps_get_config(ps);
+      const double beam = cmd_ln_float_r(config, "-beam");
+      if (beam > 1e-70) {
+        log::debug("word grammar: no path through {} words ({} frames); widening the beams", words.size(), frames);
+        const double pbeam = cmd_ln_float_r(config, "-pbeam"), wbeam = cmd_ln_float_r(config, "-wbeam");
+        cmd_ln_set_float_r(config, "-beam", beam * 1e-32);
+        cmd_ln_set_float_r(config, "-pbeam", pbeam * 1e-32);
+        cmd_ln_set_float_r(config, "-wbeam", wbeam * 1e-32);
+        const bool again = align_words(d, words, pcm, sil_before, spans, score, frames, pauses, prefix);
+        cmd_ln_set_float_r(config, "-beam", beam);
+        cmd_ln_set_float_r(config, "-pbeam", pbeam);
+        cmd_ln_set_float_r(config, "-wbeam", wbeam);
+        return again;
+      }
+      log::debug("word grammar: no path through {} words ({} frames)", words.size(), frames);
+      return false;
+    }
+    sil_before.assign(words.size() + 1, false);
+    if (pauses) pauses->assign(words.size() + 1, {-1.0, -1.0});
+    spans.clear();
+    std::size_t done = 0;
+    for (ps_seg_t* seg = ps_seg_iter(ps); seg; seg = ps_seg_next(seg)) {
+      std::string w = ps_seg_word(seg);
+      int sf = 0, ef = 0;
+      ps_seg_frames(seg, &sf, &ef);
+      if (w == "(NULL)" || w == "<s>" || w == "</s>" || ef < sf) continue;
+      if (is_filler(w)) {  // <sil>, [NOISE], ... between words
+        sil_before[done] = true;
+        if (pauses) {
+          auto& p = (*pauses)[done];
+          if (p.first < 0) p.first = sf * kFrame;
+          p.second = (ef + 1) * kFrame;
+        }
+        continue;
+      }
+      if (done >= words.size() ||
+          (w != words[done].dict && std::find(words[done].alts.begin(), words[done].alts.end(), w) == words[done].alts.end())) {
+        log::debug("word grammar: '{}' where the script has '{}'", w, done < words.size() ? words[done].dict : "");
+        ps_seg_free(seg);
+        return false;
+      }
+      if (w != words[done].dict) {
+        char* pron = ps_lookup_word(ps, w.c_str());
+        if (!pron) {
+          ps_seg_free(seg);
+          return false;
+        }
+        words[done].dict = w;
+        words[done].phones = split_ws(pron);
+        std::free(pron);
+      }
+      spans.push_back({words[done].text, sf * kFrame, (ef + 1) * kFrame, 1.0});
+      ++done;
+    }
+    if (prefix) {
+      *prefix = done;
+      return done > 0;
+    }
+    return done == words.size();  // fewer: the grammar did not fit
+  }
+
   // Internal route: PocketSphinx's state alignment (cross-word triphones, exact Viterbi).
   bool align_states(Decoders& d, const std::vector<ScriptWord>& words, const std::vector<bool>& sil_before,
                     const std::vector<int16_t>& pcm, Piece& out, int64_t& score) {
@@ -320,6 +479,8 @@ struct SpeechEngine::Impl {
     in::ps_search_s* search = ok ? in::state_align_search_init("persona-state-align", dl->config, dl->acmod, al) : nullptr;
     auto* sv = reinterpret_cast<in::ps_search_t*>(search);
     if (search) {
+      // The previous search's active senones would otherwise stay on and be scored every frame.
+      in::acmod_clear_active(dl->acmod);
       ok = in::acmod_start_utt(dl->acmod) >= 0 && sv->vt->start(search) >= 0;
       const int16_t* ptr = pcm.data();
       std::size_t n = pcm.size();
@@ -407,12 +568,13 @@ struct SpeechEngine::Impl {
     return loud;
   }
 
-  // Share of the loud frames that no speech phone of `piece` covers.
-  static double unaligned_share(const std::vector<int16_t>& pcm, const Piece& piece) {
+  // Share of the loud frames that no span (timed phones or words) covers.
+  template <class Spans>
+  static double unaligned_share(const std::vector<int16_t>& pcm, const Spans& spans) {
     const std::vector<char> loud = loud_frames(pcm);
     const std::size_t n = loud.size();
     std::vector<char> covered(n, 0);
-    for (const auto& p : piece.phones)
+    for (const auto& p : spans)
       for (auto f = static_cast<std::size_t>(std::max(0.0, p.start / kFrame)); f < std::min<double>(n, p.end / kFrame); ++f)
         covered[f] = 1;
     std::size_t n_loud = 0, left = 0;
@@ -436,26 +598,43 @@ struct SpeechEngine::Impl {
   struct TranscriptResult {
     Piece piece;
     bool aligned = false;
-    double gap = 0;
+    double gap = 0;            // per frame below free phone decoding (when referenced)
+    bool referenced = false;   // the free phone reference pass ran
+    double score_per_frame = 0;
     double unaligned = 0;
     std::string route;
   };
 
-  TranscriptResult transcript(Decoders& d, const std::vector<ScriptWord>& words, const std::vector<int16_t>& pcm) {
+  // `check`: also score the script against free phone decoding (the mismatch test); recognize(),
+  // which aligns words it has just recognised, needs none.
+  TranscriptResult transcript(Decoders& d, std::vector<ScriptWord> words, const std::vector<int16_t>& pcm, bool check) {
     TranscriptResult r;
     int32 gscore = 0;
     int frames = 0;
     std::vector<bool> sil_before;
-    int32 pscore = 0;
-    Piece ref = phones(d, pcm, &pscore);
-    (void)ref;
-    bool ok = align_grammar(d, words, pcm, r.piece, sil_before, gscore, frames);
+    bool ok = false;
+    if (d.internal_ok) {
+      std::vector<TimedWord> spans;
+      ok = align_words(d, words, pcm, sil_before, spans, gscore, frames);
+      if (ok) {
+        r.piece.words = spans;
+        r.unaligned = unaligned_share(pcm, spans);
+      }
+    } else {
+      ok = align_grammar(d, words, pcm, r.piece, sil_before, gscore, frames);
+      if (ok) r.unaligned = unaligned_share(pcm, r.piece.phones);
+    }
     if (!ok) {
       r.gap = 1e9;
       return r;
     }
-    r.gap = frames > 0 ? double(pscore - gscore) / frames : 0.0;
-    r.unaligned = unaligned_share(pcm, r.piece);
+    r.score_per_frame = frames > 0 ? double(gscore) / frames : 0.0;
+    if (check && r.score_per_frame < cfg.reference_below_per_frame) {
+      int32 pscore = 0;
+      phones(d, pcm, &pscore);
+      r.gap = frames > 0 ? double(pscore - gscore) / frames : 0.0;
+      r.referenced = true;
+    }
     r.route = "phone-grammar";
     r.aligned = true;
     if (d.internal_ok) {
@@ -465,7 +644,14 @@ struct SpeechEngine::Impl {
         r.piece = std::move(sp);
         r.route = "state-alignment";
       } else {
-        log::debug("state alignment failed on an utterance; keeping the grammar alignment");
+        log::debug("state alignment failed on an utterance; using the phone grammar");
+        std::vector<bool> sb;
+        int32 s2 = 0;
+        int f2 = 0;
+        if (!align_grammar(d, words, pcm, r.piece, sb, s2, f2)) {
+          r.aligned = false;
+          r.gap = 1e9;
+        }
       }
     }
     return r;
@@ -476,10 +662,11 @@ struct SpeechEngine::Impl {
     return tr.aligned && tr.gap <= cfg.mismatch_per_frame && tr.unaligned <= cfg.max_unaligned_speech;
   }
 
-  // A script over audio longer than one alignment: the audio is cut at pauses, the words recognised
-  // in each piece anchor the script's words to it (split_script), and each piece is aligned to its
-  // slice. A piece whose slice does not fit keeps its recognition, and says so.
-  Alignment align_long(const AudioClip& clip, const std::vector<std::string>& words, AlignReport& rep) {
+  // Long audio whose script the word grammar could not follow (align_long): the audio is cut at
+  // pauses, the words recognised in each piece anchor the script's words to it (split_script), and
+  // each piece is aligned to its slice. A piece whose slice does not fit keeps its recognition, and
+  // says so: a local mismatch costs only its own pieces.
+  Alignment align_anchored(const AudioClip& clip, const std::vector<std::string>& words, AlignReport& rep) {
     const auto utts = pieces_of(clip);
     log::info("transcript: {:.0f} s of audio in {} pieces; anchoring the script by recognition", clip.duration(),
               utts.size());
@@ -496,11 +683,10 @@ struct SpeechEngine::Impl {
     auto pieces = run_pieces(clip, utts, [&](Decoders& d, const std::vector<int16_t>& pcm, std::size_t i) -> Piece {
       const std::vector<std::string> slice(words.begin() + static_cast<std::ptrdiff_t>(first[i]),
                                            words.begin() + static_cast<std::ptrdiff_t>(first[i + 1]));
-      std::string why;
       AlignReport local;
       TranscriptResult tr;
       auto sw = prepare(d, slice, &local);
-      if (!sw.empty()) tr = transcript(d, sw, pcm);
+      if (!sw.empty()) tr = transcript(d, sw, pcm, true);
       if (sw.empty() && heard[i].words.empty()) return Piece{};  // neither script nor speech here
       log::debug("piece {} ({:.1f}-{:.1f} s): words {}-{} of the script, gap {:.1f}/frame, {:.0f}% unaligned", i,
                  utts[i].start(), utts[i].stop(), first[i], first[i + 1], tr.gap, 100 * tr.unaligned);
@@ -561,7 +747,7 @@ struct SpeechEngine::Impl {
       }
       sw.push_back(std::move(s));
     }
-    TranscriptResult tr = transcript(d, sw, pcm);
+    TranscriptResult tr = transcript(d, sw, pcm, false);
     if (tr.aligned) {
       for (std::size_t i = 0; i < out.words.size() && i < tr.piece.words.size(); ++i) {
         out.words[i].start = tr.piece.words[i].start;
@@ -578,6 +764,171 @@ struct SpeechEngine::Impl {
       }
     }
     return out;
+  }
+
+  // Audio longer than max_utterance_s: the word grammar runs over the whole file (no int16 frame
+  // counts there), the script is cut at pauses between words into pieces of at most
+  // max_utterance_s, and the pieces are state-aligned in parallel. False when no such cut exists.
+  bool align_long(const AudioClip& clip, const std::vector<std::string>& text, AlignReport& rep,
+                  TranscriptResult& tr, std::vector<Utterance>& utts, std::vector<Piece>& pieces) {
+    const double max_s = std::min(cfg.max_utterance_s, 120.0);
+    const double total = clip.duration();
+    std::vector<ScriptWord> words;
+    std::vector<bool> sil_before;
+    std::vector<TimedWord> spans;
+    std::vector<std::size_t> cut_word{0};
+    std::vector<double> cut_time{0.0};
+    double gscore = 0;
+    double frames = 0;
+    {
+      auto d = take();
+      struct Back {
+        Impl& impl;
+        std::unique_ptr<Decoders>& d;
+        ~Back() { impl.give(std::move(d)); }
+      } back{*this, d};
+      if (!d->internal_ok) return false;
+      words = prepare(*d, text, &rep);
+      if (words.empty()) fail(ErrorCode::invalid_argument, "no word of the script can be pronounced");
+      const std::size_t n = words.size();
+      sil_before.assign(n + 1, false);
+      // Windows of at most max_s: the word grammar's cost per frame grows with its length, so a
+      // whole-file grammar would be quadratic. Each window's grammar may end after any word; the
+      // window is kept up to its last pause (1 s or more before its end) and the next starts there.
+      while (cut_word.back() < n) {
+        const std::size_t k0 = cut_word.back();
+        const double t0 = cut_time.back();
+        const bool last = total - t0 <= max_s;
+        const double t1 = last ? total : t0 + max_s;
+        // The grammar holds ~3 words a second of window (speech is rarely faster); when its path
+        // uses them all before the window ends, it is retried with twice as many.
+        std::size_t m = last ? n - k0 : std::min(n - k0, static_cast<std::size_t>(max_s * 3) + 8);
+        const auto b = static_cast<std::size_t>(std::llround(t0 * kSpeechRate));
+        const auto e = std::min(clip.samples.size(), static_cast<std::size_t>(std::llround(t1 * kSpeechRate)));
+        const std::vector<int16_t> pcm = clip.to_int16(b, e);
+        std::vector<ScriptWord> sub;
+        std::vector<bool> sb;
+        std::vector<TimedWord> sp;
+        std::vector<std::pair<double, double>> pauses;
+        int32 score = 0;
+        int nf = 0;
+        std::size_t done = 0;
+        const bool prefix = !last;
+        for (;;) {
+          sub.assign(words.begin() + static_cast<std::ptrdiff_t>(k0), words.begin() + static_cast<std::ptrdiff_t>(k0 + m));
+          if (!align_words(*d, sub, pcm, sb, sp, score, nf, &pauses, prefix ? &done : nullptr)) {
+            log::info("transcript: the word grammar does not fit {:.1f}-{:.1f} s (script words {}-{})", t0, t1, k0, k0 + m);
+            tr.aligned = false;
+            tr.gap = 1e9;
+            return true;  // the script does not fit: a mismatch, not a cutting problem
+          }
+          if (!prefix || done < m || m == n - k0) break;
+          m = std::min(n - k0, 2 * m);
+        }
+        if (!prefix) done = sub.size();
+        // Where this window's kept part ends: at the end of the file, after the script's last word
+        // when it ends well inside the window (the rest is silence, or unaligned speech), else in
+        // the middle of the last pause 1 s or more before the window's end.
+        std::size_t keep = done;
+        double cut = t1;
+        const bool finished = done == n - k0 && (last || sp.back().end + t0 < t1 - 1.0);
+        if (!finished) {
+          keep = 0;
+          for (std::size_t k = done - 1; k >= 1; --k) {
+            if (pauses[k].first < 0) continue;
+            const double mid = t0 + 0.5 * (pauses[k].first + pauses[k].second);
+            if (mid <= t1 - 1.0) {
+              keep = k;
+              cut = mid;
+              break;
+            }
+          }
+          if (keep == 0) return false;  // no pause to cut at
+        }
+        for (std::size_t k = 0; k < keep; ++k) {
+          words[k0 + k] = sub[k];
+          spans.push_back({sp[k].word, sp[k].start + t0, sp[k].end + t0, 1.0});
+          sil_before[k0 + k] = sil_before[k0 + k] || sb[k];
+        }
+        if (finished) sil_before[n] = last ? sb[keep] : true;
+        gscore += score * (double(keep) / double(done));
+        frames += nf * (double(keep) / double(done));
+        // The kept part is cut again at pauses into pieces of ~kPieceS: the state alignment scores
+        // every senone of its script on every frame, so its cost per frame grows with the piece.
+        double start = t0;
+        std::size_t best = 0;
+        double best_t = 0;
+        for (std::size_t k = 1; k < keep; ++k) {
+          if (sp[k - 1].end + t0 - start > kPieceS && best > 0) {
+            cut_word.push_back(k0 + best);
+            cut_time.push_back(best_t);
+            start = best_t;
+            best = 0;
+          }
+          if (pauses[k].first >= 0) {
+            best = k;
+            best_t = t0 + 0.5 * (pauses[k].first + pauses[k].second);
+          }
+        }
+        if (cut - start > kPieceS && best > 0) {
+          cut_word.push_back(k0 + best);
+          cut_time.push_back(best_t);
+        }
+        cut_word.push_back(k0 + keep);
+        cut_time.push_back(cut);
+      }
+      tr.unaligned = unaligned_share(clip.to_int16(), spans);
+    }
+    tr.aligned = true;
+    tr.route = "state-alignment";
+    tr.score_per_frame = frames > 0 ? gscore / frames : 0.0;
+    utts.clear();
+    for (std::size_t i = 0; i + 1 < cut_time.size(); ++i) {
+      auto b = static_cast<std::size_t>(std::llround(cut_time[i] * kSpeechRate));
+      auto e = std::min(clip.samples.size(), static_cast<std::size_t>(std::llround(cut_time[i + 1] * kSpeechRate)));
+      utts.push_back({b, e});
+    }
+    // Free phone decoding as the mismatch reference, summed over the pieces, only when needed.
+    std::vector<int32> pscores(utts.size(), 0);
+    std::vector<int> pframes(utts.size(), 0);
+    const bool check = tr.score_per_frame < cfg.reference_below_per_frame;
+    pieces = run_pieces(clip, utts, [&](Decoders& d, const std::vector<int16_t>& pcm, std::size_t i) {
+      const std::size_t w0 = cut_word[i], w1 = cut_word[i + 1];
+      std::vector<ScriptWord> pw(words.begin() + static_cast<std::ptrdiff_t>(w0), words.begin() + static_cast<std::ptrdiff_t>(w1));
+      // A piece starts and ends inside a pause (the file's first and last gaps as found).
+      std::vector<bool> sb(sil_before.begin() + static_cast<std::ptrdiff_t>(w0), sil_before.begin() + static_cast<std::ptrdiff_t>(w1) + 1);
+      sb.front() = i == 0 ? sil_before.front() : true;
+      sb.back() = i + 1 == utts.size() ? sil_before.back() : true;
+      for (auto& w : pw) {  // letter-to-sound and flite entries exist only in the first decoder's dictionary
+        w.alts.clear();
+        std::string joined;
+        for (auto& ph : w.phones) joined += (joined.empty() ? "" : " ") + ph;
+        ensure_word(d, w.dict, joined);
+      }
+      Piece out;
+      int64_t sscore = 0;
+      if (!align_states(d, pw, sb, pcm, out, sscore)) {
+        log::debug("state alignment failed on piece {}; aligning it on its own", i);
+        auto r = transcript(d, pw, pcm, false);
+        if (!r.aligned) fail(ErrorCode::internal, "a piece of the script could not be aligned");
+        out = std::move(r.piece);
+      }
+      if (check) {
+        phones(d, pcm, &pscores[i]);
+        pframes[i] = ps_get_n_frames(d.aligner.get());
+      }
+      return out;
+    });
+    if (check) {
+      double p = 0;
+      for (auto v : pscores) p += v;
+      int all = 0;
+      for (auto f : pframes) all += f;
+      tr.gap = all > 0 ? p / all - tr.score_per_frame : 0.0;
+      tr.referenced = true;
+    }
+    log::info("aligned {:.0f} s of audio to its script in {} pieces cut at pauses", total, utts.size());
+    return true;
   }
 
   // Whether any 10 ms frame of [b, e) is louder than VAD's absolute floor: digital silence makes
@@ -744,7 +1095,6 @@ Result<Alignment> SpeechEngine::align_transcript(const AudioClip& clip, std::str
     if (clip.samples.empty()) fail(ErrorCode::invalid_data, "the audio holds no samples");
     std::vector<std::string> words = normalize_text(text, &rep.warnings);
     if (words.empty()) fail(ErrorCode::invalid_argument, "the script has no words to align");
-    if (clip.duration() > impl_->cfg.max_utterance_s) return impl_->align_long(clip, words, rep);
     if (!Impl::audible(clip, 0, clip.samples.size())) {
       rep.script_mismatch = true;
       rep.used_recognition = true;
@@ -754,16 +1104,31 @@ Result<Alignment> SpeechEngine::align_transcript(const AudioClip& clip, std::str
       rep.warnings.push_back(msg);
       return impl_->silence(clip);
     }
-    Utterance whole{0, clip.samples.size()};
-    std::vector<Utterance> utts{whole};
     Impl::TranscriptResult tr;
-    auto pieces = impl_->run_pieces(clip, utts, [&](Decoders& d, const std::vector<int16_t>& pcm, std::size_t) {
-      auto sw = impl_->prepare(d, words, &rep);
-      if (sw.empty()) fail(ErrorCode::invalid_argument, "no word of the script can be pronounced");
-      tr = impl_->transcript(d, sw, pcm);
-      return tr.piece;
-    });
+    std::vector<Utterance> utts;
+    std::vector<Piece> pieces;
+    if (clip.duration() > impl_->cfg.max_utterance_s) {
+      const bool cut = impl_->align_long(clip, words, rep, tr, utts, pieces);
+      if (!cut || !impl_->fits(tr)) {
+        // The script does not fit the whole audio, or the audio has no pause to cut it at: find
+        // where it does fit, piece by piece.
+        log::info("transcript: the word grammar {} the whole {:.0f} s ({}aligned, {:.1f}/frame, gap {:.1f}, {:.0f}% "
+                  "unaligned); anchoring the script piece by piece", cut ? "does not fit" : "cannot cut",
+                  clip.duration(), tr.aligned ? "" : "not ", tr.score_per_frame, tr.gap, 100 * tr.unaligned);
+        return impl_->align_anchored(clip, words, rep);
+      }
+    } else {
+      utts.push_back(Utterance{0, clip.samples.size()});
+      pieces = impl_->run_pieces(clip, utts, [&](Decoders& d, const std::vector<int16_t>& pcm, std::size_t) {
+        auto sw = impl_->prepare(d, words, &rep);
+        if (sw.empty()) fail(ErrorCode::invalid_argument, "no word of the script can be pronounced");
+        tr = impl_->transcript(d, std::move(sw), pcm, true);
+        return tr.piece;
+      });
+    }
     rep.score_gap_per_frame = tr.gap;
+    rep.score_per_frame = tr.score_per_frame;
+    rep.reference_scored = tr.referenced;
     rep.unaligned_speech = tr.unaligned;
     rep.route = tr.route;
     if (!impl_->fits(tr)) {
