@@ -2,7 +2,8 @@
 // (<dir>/transcripts.tsv "id<TAB>text", <dir>/wav16k/<id>.wav), for the stock pocketsphinx_continuous
 // and for persona with the settings given, in the same run. Prints aggregate figures only.
 //
-//   persona_speech_wer DIR [--stock] [--config NAME lw beam wbeam wip bestpath(0|1) [-arg value]...]...
+//   persona_speech_wer DIR [--stock] [--per-file] [--config NAME lw beam wbeam wip bestpath(0|1) [-arg value]...]...
+// --per-file also prints each file's error count and hypothesis (to compare settings file by file).
 #include <chrono>
 #include <cstdio>
 #include <fstream>
@@ -27,11 +28,14 @@ int main(int argc, char** argv) {
   set_log_level(LogLevel::warn);
   const fs::path dir = argv[1];
   bool stock = false;
+  bool per_file = false;
   std::vector<std::pair<std::string, SpeechConfig>> configs;
   for (int i = 2; i < argc; ++i) {
     std::string a = argv[i];
     if (a == "--stock") {
       stock = true;
+    } else if (a == "--per-file") {
+      per_file = true;
     } else if (a == "--config" && i + 6 < argc) {
       SpeechConfig c;
       std::string name = argv[++i];
@@ -41,7 +45,7 @@ int main(int argc, char** argv) {
       c.word_insertion_penalty = std::atof(argv[++i]);
       c.bestpath = std::atoi(argv[++i]) != 0;
       while (i + 2 < argc && argv[i + 1][0] == '-' && std::string(argv[i + 1]) != "--config" &&
-             std::string(argv[i + 1]) != "--stock") {
+             std::string(argv[i + 1]) != "--stock" && std::string(argv[i + 1]) != "--per-file") {
         c.recognizer_args.push_back(argv[++i]);
         c.recognizer_args.push_back(argv[++i]);
       }
@@ -83,8 +87,12 @@ int main(int argc, char** argv) {
   if (stock) {
     std::size_t err = 0;
     auto t0 = std::chrono::steady_clock::now();
-    for (std::size_t i = 0; i < items.size(); ++i)
-      err += scoring::edit_distance(refs[i], normalize_text(stock_pocketsphinx_hypothesis(dir / "wav16k" / (items[i].first + ".wav"), default_model_dir())));
+    for (std::size_t i = 0; i < items.size(); ++i) {
+      const std::size_t e = scoring::edit_distance(
+          refs[i], normalize_text(stock_pocketsphinx_hypothesis(dir / "wav16k" / (items[i].first + ".wav"), default_model_dir())));
+      if (per_file) std::printf("  stock %s %zu/%zu\n", items[i].first.c_str(), e, refs[i].size());
+      err += e;
+    }
     double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     std::printf("stock pocketsphinx_continuous: WER %.1f%% (%zu/%zu), %.1f s wall\n", 100.0 * err / n_ref, err, n_ref, s);
   }
@@ -102,7 +110,13 @@ int main(int argc, char** argv) {
       std::vector<std::string> hyp;
       if (a)
         for (auto& w : a->words) hyp.push_back(w.word);
-      err += scoring::edit_distance(refs[i], hyp);
+      const std::size_t fe = scoring::edit_distance(refs[i], hyp);
+      if (per_file) {
+        std::string text;
+        for (auto& w : hyp) text += " " + w;
+        std::printf("  %s %s %zu/%zu:%s\n", name.c_str(), items[i].first.c_str(), fe, refs[i].size(), text.c_str());
+      }
+      err += fe;
     }
     const double cpu = double(std::clock() - c0) / CLOCKS_PER_SEC;
     std::printf("%s: WER %.1f%% (%zu/%zu), %.3f x real time (CPU, one thread, incl. phone alignment)\n", name.c_str(),
