@@ -172,7 +172,9 @@ struct SpeechEngine::Impl {
       auto num = [](double v) { return fmt::format("{:g}", v); };
       args.insert(args.end(), {"-lm", (dir / "en-us.lm.bin").string(), "-lw", num(cfg.lm_weight), "-beam",
                                num(cfg.beam), "-wbeam", num(cfg.wbeam), "-wip", num(cfg.word_insertion_penalty),
-                               "-bestpath", cfg.bestpath ? "yes" : "no"});
+                               "-bestpath", cfg.bestpath ? "yes" : "no", "-bestpathlw", num(cfg.bestpath_lm_weight),
+                               "-fwdflat", cfg.fwdflat ? "yes" : "no", "-maxhmmpf", std::to_string(cfg.max_hmm_per_frame),
+                               "-topn", std::to_string(cfg.gaussians_per_frame)});
       args.insert(args.end(), cfg.recognizer_args.begin(), cfg.recognizer_args.end());
       d.recognizer = make_decoder(args);
     }

@@ -176,6 +176,8 @@ TEST(SpeechDev, RecognitionBeatsStockPocketsphinx) {
   std::printf("real speech WER: persona %.1f%% (%zu/%zu), stock pocketsphinx_continuous %.1f%% (%zu/%zu)\n",
               100.0 * err_ours / n_ref, err_ours, n_ref, 100.0 * err_stock / n_ref, err_stock, n_ref);
   EXPECT_LT(err_ours, err_stock);
+  // Measured 20% fewer errors (docs/speech.md); the goal, 25%, is not reached yet.
+  EXPECT_LE(double(err_ours), 0.85 * double(err_stock));
 }
 
 }  // namespace

@@ -1,8 +1,9 @@
 // persona_speech_wer: word error rate of recognition mode on a folder of real speech
 // (<dir>/transcripts.tsv "id<TAB>text", <dir>/wav16k/<id>.wav), for the stock pocketsphinx_continuous
-// and for persona with the settings given, in the same run. Prints aggregate figures only.
+// and for persona with the settings given, in the same run. Prints aggregate figures (--per-file: also per file).
 //
-//   persona_speech_wer DIR [--stock] [--per-file] [--config NAME lw beam wbeam wip bestpath(0|1) [-arg value]...]...
+//   persona_speech_wer DIR [--stock] [--per-file] [--default] [--config NAME lw beam wbeam wip bestpath(0|1) [-arg value]...]...
+// --default: SpeechConfig as it is; --config starts from it and replaces those five settings.
 // --per-file also prints each file's error count and hypothesis (to compare settings file by file).
 #include <chrono>
 #include <cstdio>

@@ -30,10 +30,14 @@ struct SpeechConfig {
   double max_utterance_s = 30.0;  // long audio is cut at pauses into pieces at most this long
   // Recognition settings, chosen by measurement (docs/speech.md).
   double lm_weight = 8.0;
-  double beam = 1e-60;
-  double wbeam = 1e-40;
+  double beam = 1e-70;
+  double wbeam = 1e-50;
   double word_insertion_penalty = 0.5;  // -wip
   bool bestpath = true;
+  double bestpath_lm_weight = 12.0;  // -bestpathlw: LM weight of the lattice best path
+  bool fwdflat = false;              // -fwdflat: the flat-lexicon pass (slower, and no better here)
+  int max_hmm_per_frame = 10000;     // -maxhmmpf: bounds the cost of hard frames
+  int gaussians_per_frame = 8;       // -topn
   // Added to every decoded time: a boundary between two 10 ms frames lies a few ms after the frame
   // edge PocketSphinx reports (its 25.6 ms windows are centred 12.8 ms into a frame). Measured.
   double boundary_offset_s = 0.005;
