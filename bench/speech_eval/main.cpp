@@ -140,7 +140,7 @@ int main(int argc, char** argv) {
   std::string report_path;
   double tolerance_ms = 20.0;
   std::string level = "info";
-  bool no_flite_variants = false;
+  bool flite_variants = false;
   app.add_option("--sentences", sentences_path, "sentence list, one per line")->capture_default_str();
   app.add_option("--first", first, "skip the sentences before this index (to split a run)");
   app.add_option("--count", count, "use N sentences from --first on (0: all)");
@@ -152,8 +152,8 @@ int main(int argc, char** argv) {
   app.add_option("--dump", dump_dir, "also write each utterance as WAV + truth alignment JSON here");
   app.add_option("--report", report_path, "write the markdown table here too");
   app.add_option("--log-level", level, "trace, debug, info, warn, error or off")->capture_default_str();
-  app.add_flag("--no-flite-variants", no_flite_variants,
-               "transcript mode chooses among cmudict's variants only (flite's lexicon spoke this speech)");
+  app.add_flag("--flite-variants", flite_variants,
+               "transcript mode also offers flite's lexicon entries as variants (flite's lexicon spoke this speech)");
   CLI11_PARSE(app, argc, argv);
   LogLevel l;
   if (!parse_log_level(level, l)) {
@@ -176,7 +176,7 @@ int main(int argc, char** argv) {
 
   SpeechConfig sc;
   sc.threads = 1;  // the real-time factor is per core
-  sc.flite_variants = !no_flite_variants;
+  sc.flite_variants = flite_variants;
   auto engine = SpeechEngine::create(sc);
   if (!engine) {
     log::error("{}", engine.error().describe());

@@ -49,9 +49,11 @@ struct SpeechConfig {
   std::vector<std::string> recognizer_args;
   // Transcript mode: use PocketSphinx's internal state alignment when its layout check passes.
   bool internal_alignment = true;
-  // Transcript mode: a word's pronunciation is chosen, by the audio, among cmudict's variants and,
-  // when it differs from all of them, flite's lexicon entry (a second CMU-derived lexicon).
-  bool flite_variants = true;
+  // Transcript mode: a word's pronunciation is chosen, by the audio, among cmudict's variants; with
+  // this, also flite's lexicon entry when it differs from all of them. Off: on 110 sentences x 2
+  // flite voices (docs/speech_eval.md) it changed the boundaries by nothing (slt 87.4%, kal16 84.8%
+  // either way) and the PER by 0-0.1 points, and flite's lexicon is what spoke that speech.
+  bool flite_variants = false;
   // A script whose alignment scores this much worse per frame than free phone decoding does not
   // match the audio (log base 1.0001 units / frame; docs/speech.md).
   double mismatch_per_frame = 15.0;
