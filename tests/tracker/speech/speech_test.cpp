@@ -499,3 +499,45 @@ TEST(Speech, TenMinutesKeepTimingToTheEnd) {
 
 }  // namespace
 }  // namespace persona
+
+namespace persona {
+namespace {
+
+// The same clip and script give the same phones whatever the decoders did before: other audio,
+// other modes, letter-to-sound words added to their dictionaries, a noisy clip that runs the
+// reference pass.
+TEST(Speech, SameScriptSameResultAfterOtherWork) {
+  auto same = [](const Alignment& x, const Alignment& y) {
+    if (x.phones.size() != y.phones.size()) return false;
+    for (std::size_t i = 0; i < x.phones.size(); ++i)
+      if (x.phones[i].phone != y.phones[i].phone || std::abs(x.phones[i].start - y.phones[i].start) > 1e-9) return false;
+    return true;
+  };
+  const AudioClip a = test::to_clip(test::speak(kSentences[3]));
+  AudioClip b = test::to_clip(test::speak(kSentences[5], "kal"));
+  for (auto& x : b.samples) x *= 0.2f;
+  AudioClip noisy = a;
+  unsigned seed = 1;
+  for (auto& x : noisy.samples) {
+    seed = seed * 1103515245u + 12345u;
+    x += 0.05f * (static_cast<float>((seed >> 16) & 0x7fff) / 16384.0f - 1.0f);
+  }
+  auto first = engine().align_transcript(a, kSentences[3]);
+  ASSERT_TRUE(first) << first.error().describe();
+  auto again = engine().align_transcript(a, kSentences[3]);
+  ASSERT_TRUE(again);
+  EXPECT_TRUE(same(*first, *again)) << "twice in a row";
+  ASSERT_TRUE(engine().align_transcript(b, kSentences[5]));
+  ASSERT_TRUE(engine().decode_phones(b));
+  ASSERT_TRUE(engine().recognize(b));
+  ASSERT_TRUE(engine().align_transcript(a, "These days a zorblax leg is a flimberton dish."));
+  AlignReport rep;
+  ASSERT_TRUE(engine().align_transcript(noisy, kSentences[3], &rep));
+  EXPECT_TRUE(rep.reference_scored) << rep.score_per_frame;
+  auto later = engine().align_transcript(a, kSentences[3]);
+  ASSERT_TRUE(later);
+  EXPECT_TRUE(same(*first, *later)) << "after other audio, modes, LTS words and a referenced noisy clip";
+}
+
+}  // namespace
+}  // namespace persona
