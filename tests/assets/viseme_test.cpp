@@ -66,8 +66,11 @@ TEST(Visemes, TableOfEveryPhone) {
     const Mouth m = mouth(c);
     std::printf("| %s | %.1f | %.1f | %.1f | %.1f |\n", c == kSilence ? "SIL" : std::string(kPhoneNames[c]).c_str(),
                 m.gap_mm, m.width_mm, m.protrusion_mm, m.lower_back_mm);
-    // Closures press the lips: their inner edges may meet up to 1 mm past each other, hidden by the lips.
-    EXPECT_GE(m.gap_mm, -1.0) << "the lips cross for column " << c;
+    // Only the pressed closures (P B M) may bring the inner lip edges past each other, by up to 1 mm
+    // (hidden inside the closed lips); every other shape keeps them apart.
+    const bool pressed = c == animation::phone_column("P") || c == animation::phone_column("B") ||
+                         c == animation::phone_column("M");
+    EXPECT_GE(m.gap_mm, pressed ? -1.0 : 0.0) << "the lips cross for column " << c;
   }
   EXPECT_LT(mouth(kSilence).max_move_mm, 1e-3) << "silence is the rest pose";
 }

@@ -93,6 +93,13 @@ std::vector<std::string> split_ws(const std::string& s) {
   return out;
 }
 
+// Phones as a dictionary entry's pronunciation: "HH AH L OW".
+std::string join_ws(const std::vector<std::string>& phones) {
+  std::string out;
+  for (const auto& p : phones) out += (out.empty() ? "" : " ") + p;
+  return out;
+}
+
 }  // namespace
 
 fs::path default_model_dir() {
@@ -114,7 +121,6 @@ struct Decoders {
   PsPtr grammar;     // the word grammar pass, with cheaper acoustic scoring
   PsPtr recognizer;  // trigram LM (made on first use)
   bool internal_ok = false;
-  int added = 0;
 };
 
 struct SpeechEngine::Impl {
@@ -155,8 +161,6 @@ struct SpeechEngine::Impl {
       gargs.insert(gargs.end(), {"-fsgusealtpron", "no", "-ds", "2", "-topn", "4", "-bestpath", "no"});
       gargs.insert(gargs.end(), cfg.aligner_args.begin(), cfg.aligner_args.end());
       d->grammar = make_decoder(gargs);
-    }
-    if (cfg.internal_alignment) {
       std::string why;
       d->internal_ok = in::check_layout(ps, why);
       if (!d->internal_ok) log::warn("PocketSphinx internal alignment unavailable ({}); using the grammar route", why);
@@ -231,10 +235,8 @@ struct SpeechEngine::Impl {
           // flite's lexicon as one more variant where it differs from all of cmudict's.
           auto fp = flite_pronounce(w);
           if (!fp.empty() && std::find(seen.begin(), seen.end(), fp) == seen.end()) {
-            std::string joined;
-            for (auto& ph : fp) joined += (joined.empty() ? "" : " ") + ph;
             std::string name = w + "(persona-flite)";
-            ensure_word(d, name, joined);
+            ensure_word(d, name, join_ws(fp));
             sw.alts.push_back(name);
           }
         }
@@ -242,31 +244,13 @@ struct SpeechEngine::Impl {
         Pronunciation p = lexicon.pronounce(w);
         if (p.phones.empty()) continue;
         sw.phones = p.phones;
-        std::string joined;
-        for (auto& ph : p.phones) joined += (joined.empty() ? "" : " ") + ph;
-        // Our own entry name, so that it cannot collide with cmudict.
+        // Our own entry name, so that it cannot collide with cmudict (the same word always gets the
+        // same letter-to-sound pronunciation, so the name is enough).
         sw.dict = "persona-lts-" + w;
-        char* have = ps_lookup_word(ps, sw.dict.c_str());
-        if (have) {
-          std::string h = have;
-          std::free(have);
-          if (h != joined) sw.dict += "-" + std::to_string(d.added++);
-        }
-        if (!have || sw.dict.find_last_of('-') != std::string::npos) {
-          char* again = ps_lookup_word(ps, sw.dict.c_str());
-          if (again) std::free(again);
-          else if (ps_add_word(ps, sw.dict.c_str(), joined.c_str(), FALSE) < 0)
-            fail(ErrorCode::internal, "cannot add a pronunciation for '" + w + "'");
-        }
-        if (d.grammar) {
-          char* g = ps_lookup_word(d.grammar.get(), sw.dict.c_str());
-          if (g) std::free(g);
-          else if (ps_add_word(d.grammar.get(), sw.dict.c_str(), joined.c_str(), FALSE) < 0)
-            fail(ErrorCode::internal, "cannot add a pronunciation for '" + w + "'");
-        }
+        ensure_word(d, sw.dict, join_ws(sw.phones));
         if (report && std::find(report->lts_words.begin(), report->lts_words.end(), w) == report->lts_words.end()) {
           report->lts_words.push_back(w);
-          log::info("'{}' is not in cmudict; letter-to-sound: {}", w, joined);
+          log::info("'{}' is not in cmudict; letter-to-sound: {}", w, join_ws(sw.phones));
         }
       }
       out.push_back(std::move(sw));
@@ -903,9 +887,7 @@ struct SpeechEngine::Impl {
       sb.back() = i + 1 == utts.size() ? sil_before.back() : true;
       for (auto& w : pw) {  // letter-to-sound and flite entries exist only in the first decoder's dictionary
         w.alts.clear();
-        std::string joined;
-        for (auto& ph : w.phones) joined += (joined.empty() ? "" : " ") + ph;
-        ensure_word(d, w.dict, joined);
+        ensure_word(d, w.dict, join_ws(w.phones));
       }
       Piece out;
       int64_t sscore = 0;
