@@ -141,6 +141,8 @@ int main(int argc, char** argv) {
   double tolerance_ms = 20.0;
   std::string level = "info";
   bool flite_variants = false;
+  std::size_t speaker_lines = 0;
+  std::string speaker_lines_path = PERSONA_EVAL_SPEAKER_LINES;
   app.add_option("--sentences", sentences_path, "sentence list, one per line")->capture_default_str();
   app.add_option("--first", first, "skip the sentences before this index (to split a run)");
   app.add_option("--count", count, "use N sentences from --first on (0: all)");
@@ -154,6 +156,9 @@ int main(int argc, char** argv) {
   app.add_option("--log-level", level, "trace, debug, info, warn, error or off")->capture_default_str();
   app.add_flag("--flite-variants", flite_variants,
                "transcript mode also offers flite's lexicon entries as variants (flite's lexicon spoke this speech)");
+  app.add_option("--speaker-lines", speaker_lines,
+                 "learn a speaker profile per voice from this many held-out scripted lines first (0: speaker-independent)");
+  app.add_option("--speaker-lines-file", speaker_lines_path, "the held-out lines")->capture_default_str();
   CLI11_PARSE(app, argc, argv);
   LogLevel l;
   if (!parse_log_level(level, l)) {
@@ -190,6 +195,32 @@ int main(int argc, char** argv) {
   Progress progress("speech eval", total);
   std::size_t done = 0;
   for (const auto& voice : voice_list) {
+    if (speaker_lines > 0) {
+      auto lines = read_sentences(speaker_lines_path);
+      if (!lines) {
+        log::error("{}", lines.error().describe());
+        return 3;
+      }
+      if (lines->size() > speaker_lines) lines->resize(speaker_lines);
+      std::vector<AudioClip> clips;
+      for (const auto& line : *lines) {
+        auto u = synthesize(line, voice, 16000);
+        auto c = u ? convert_audio(u->samples, u->sample_rate, 1) : Result<AudioClip>(u.error());
+        if (!c) {
+          log::error("{}", c.error().describe());
+          return 1;
+        }
+        clips.push_back(std::move(c.value()));
+      }
+      const double c0 = cpu_seconds();
+      auto profile = engine->learn_speaker(clips, *lines);
+      if (!profile || !engine->set_speaker(*profile)) {
+        log::error("cannot learn the speaker {}: {}", voice, profile ? "set_speaker failed" : profile.error().describe());
+        return 1;
+      }
+      log::info("{}: speaker profile from {} lines, {:.1f} s of speech, in {:.1f} s CPU", voice, profile->lines,
+                profile->frames * 0.01, cpu_seconds() - c0);
+    }
     for (std::size_t si = 0; si < sentences->size(); ++si) {
       auto clean = synthesize((*sentences)[si], voice, 16000);
       if (!clean) {

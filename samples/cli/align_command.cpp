@@ -15,7 +15,7 @@ namespace persona::cli {
 namespace {
 
 struct AlignOptions {
-  std::string audio, text, text_file, mode, out, model_dir;
+  std::string audio, text, text_file, mode, out, model_dir, speaker;
   unsigned threads = 0;
 };
 
@@ -58,6 +58,16 @@ int run_align(const AlignOptions& o) {
   if (!engine) {
     log::error("{}", engine.error().describe());
     return exit_code_for(engine.error());
+  }
+  if (!o.speaker.empty()) {
+    auto profile = load_speaker_profile(o.speaker);
+    Result<void> set = profile ? engine->set_speaker(*profile) : Result<void>(profile.error());
+    if (!set) {
+      Error e = set.error();
+      if (e.where.empty()) e.where = o.speaker;
+      log::error("{}", e.describe());
+      return exit_code_for(e);
+    }
   }
   const auto t1 = std::chrono::steady_clock::now();
   Result<Alignment> result = Error{ErrorCode::internal, "no mode", {}};
@@ -110,6 +120,7 @@ PERSONA_COMMAND(
       sub.add_option("--out", o->out, "output JSON: {\"words\": [...], \"phones\": [...]}")->required();
       sub.add_option("--threads", o->threads, "decoding threads (0: one per core)")->capture_default_str();
       sub.add_option("--model-dir", o->model_dir, "PocketSphinx en-us model folder (default: the packaged one)");
+      sub.add_option("--speaker", o->speaker, "speaker profile from `persona speaker` (adapts recognition)");
       return [o] { return run_align(*o); };
     });
 

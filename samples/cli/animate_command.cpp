@@ -23,6 +23,7 @@ struct AnimateOptions {
   std::string text_file;
   std::string mode;
   std::string alignment;
+  std::string speaker;
   std::string out;
   std::string phoneme_map = std::string(PERSONA_ASSETS_DIR) + "/phoneme_map/phone_to_units.json";
   double fps = 30.0;
@@ -54,6 +55,11 @@ Result<Alignment> align_audio(const AnimateOptions& o, double& duration) {
     return Error{ErrorCode::invalid_argument, "--mode transcript needs --text or --text-file", "animate"};
   auto engine = SpeechEngine::create();
   if (!engine) return engine.error();
+  if (!o.speaker.empty()) {
+    auto profile = load_speaker_profile(o.speaker);
+    if (!profile) return profile.error();
+    if (auto set = engine->set_speaker(*profile); !set) return Error{set.error().code, set.error().message, o.speaker};
+  }
   if (mode == "transcript") {
     AlignReport report;
     auto a = engine->align_transcript(clip.value(), text, &report);
@@ -105,6 +111,7 @@ PERSONA_COMMAND(
           ->needs(audio);
       sub.add_option("--alignment", o->alignment, "alignment JSON written by `persona align`, instead of --audio")
           ->excludes(audio);
+      sub.add_option("--speaker", o->speaker, "speaker profile from `persona speaker` (adapts recognition)");
       sub.add_option("--out", o->out, "output file, .json or .csv")->required();
       sub.add_option("--fps", o->fps, "output frame rate")->check(CLI::Range(1.0, 1000.0))->capture_default_str();
       sub.add_option("--duration", o->duration, "seconds to cover (default: the audio's length, or the alignment's end)");

@@ -1,5 +1,8 @@
 // The three modes on top of PocketSphinx; one set of decoders per thread, reused.
+#include <sphinxbase/ckd_alloc.h>
 #include <sphinxbase/err.h>
+#include <sphinxbase/fe.h>
+#include <sphinxbase/feat.h>
 #include <sphinxbase/fsg_model.h>
 
 #include <algorithm>
@@ -9,10 +12,14 @@
 #include <cstdarg>
 #include <cstdlib>
 #include <mutex>
+#include <optional>
 #include <thread>
 #include <tuple>
 
+#include <unistd.h>
+
 #include "persona/core/log.h"
+#include "adaptation.h"
 #include "persona/tracker/speech.h"
 #include "ps_internal.h"
 
@@ -28,6 +35,9 @@ const char* const kPhoneSearch = "persona-phones";
 // Target piece length for the state alignment of long audio: 0.034 x real time on 10 min at 5 s,
 // 0.038 at 10 s, 0.046 at 30 s (one grammar window each).
 constexpr double kPieceS = 5.0;
+// Speaker learning: frames of pseudo-data at "no change" that shrink a transform learned from
+// little speech (a line is ~300 frames).
+constexpr double kSpeakerPriorFrames = 200.0;
 
 void ps_log(void*, err_lvl_t, const char* fmt, ...) {
   // PocketSphinx's chatter goes to debug; persona reports failures itself.
@@ -121,6 +131,8 @@ struct Decoders {
   PsPtr grammar;     // the word grammar pass, with cheaper acoustic scoring
   PsPtr recognizer;  // trigram LM (made on first use)
   bool internal_ok = false;
+  std::string speaker;              // the speaker transform these decoders hold ("": none)
+  unsigned speaker_generation = 0;  // of Impl::speaker when applied
 };
 
 struct SpeechEngine::Impl {
@@ -130,6 +142,11 @@ struct SpeechEngine::Impl {
   std::mutex mutex;
   std::vector<std::unique_ptr<Decoders>> idle;
   bool internal_ok = false;
+  std::once_flag codebooks_once;
+  std::optional<speech::GaussianCodebooks> gaussians;  // for speaker adaptation (loaded on first use)
+  std::atomic<unsigned> transform_files{0};
+  std::string speaker;              // set_speaker's transform ("": speaker-independent); under `mutex`
+  unsigned speaker_generation = 0;  // counts set_speaker calls; under `mutex`
 
   std::vector<std::string> base_args() const {
     return {"-hmm", (dir / "en-us").string(), "-dict", (dir / "cmudict-en-us.dict").string(),
@@ -169,20 +186,58 @@ struct SpeechEngine::Impl {
   }
 
   std::unique_ptr<Decoders> take() {
+    std::unique_ptr<Decoders> d;
     {
       std::lock_guard lock(mutex);
       if (!idle.empty()) {
-        auto d = std::move(idle.back());
+        d = std::move(idle.back());
         idle.pop_back();
-        return d;
       }
     }
-    return make_decoders();
+    if (!d) d = make_decoders();
+    sync_speaker(*d);
+    return d;
+  }
+
+  // The decoders that a speaker transform adapts.
+  static std::vector<ps_decoder_t*> adapted_decoders(Decoders& d) {
+    return {d.recognizer.get()};
+  }
+
+  // Brings a thread's decoders to the speaker transform set_speaker chose.
+  void sync_speaker(Decoders& d) {
+    std::string want;
+    unsigned gen = 0;
+    {
+      std::lock_guard lock(mutex);
+      if (d.speaker_generation == speaker_generation) return;
+      want = speaker;
+      gen = speaker_generation;
+    }
+    if (want != d.speaker) {
+      const speech::GaussianCodebooks* g = codebooks();
+      const std::string text = want.empty() && g ? speech::MllrEstimator::identity(*g) : want;
+      for (ps_decoder_t* ps : adapted_decoders(d))
+        if (ps && !set_transform(ps, text)) fail(ErrorCode::internal, "cannot apply the speaker transform");
+      d.speaker = want;
+    }
+    d.speaker_generation = gen;
   }
   void give(std::unique_ptr<Decoders> d) {
     std::lock_guard lock(mutex);
     idle.push_back(std::move(d));
   }
+  // A thread's decoders for one scope, given back at its end.
+  struct Lease {
+    Impl& impl;
+    std::unique_ptr<Decoders> d;
+    explicit Lease(Impl& i) : impl(i), d(i.take()) {}
+    Lease(const Lease&) = delete;
+    Lease& operator=(const Lease&) = delete;
+    ~Lease() { impl.give(std::move(d)); }
+    Decoders& operator*() const { return *d; }
+    Decoders* operator->() const { return d.get(); }
+  };
 
   ps_decoder_t* recognizer(Decoders& d) {
     if (!d.recognizer) {
@@ -195,6 +250,8 @@ struct SpeechEngine::Impl {
                                "-topn", std::to_string(cfg.gaussians_per_frame)});
       args.insert(args.end(), cfg.recognizer_args.begin(), cfg.recognizer_args.end());
       d.recognizer = make_decoder(args);
+      if (!d.speaker.empty() && !set_transform(d.recognizer.get(), d.speaker))
+        fail(ErrorCode::internal, "cannot apply the speaker transform");
     }
     return d.recognizer.get();
   }
@@ -438,8 +495,10 @@ struct SpeechEngine::Impl {
   }
 
   // Internal route: PocketSphinx's state alignment (cross-word triphones, exact Viterbi).
+  // `frame_codebook`: also each frame's base phone (the PTM codebook its state scores from), -1 in silence.
   bool align_states(Decoders& d, const std::vector<ScriptWord>& words, const std::vector<bool>& sil_before,
-                    const std::vector<int16_t>& pcm, Piece& out, int64_t& score) {
+                    const std::vector<int16_t>& pcm, Piece& out, int64_t& score,
+                    std::vector<int>* frame_codebook = nullptr) {
     auto* dl = reinterpret_cast<in::ps_decoder_t_layout*>(d.aligner.get());
     auto* acmod = reinterpret_cast<in::acmod_t*>(dl->acmod);
     struct Item { int word; std::size_t n; };  // word index, or -1 for silence
@@ -507,6 +566,17 @@ struct SpeechEngine::Impl {
       if (ok) {
         out.phones = std::move(phones);
         out.words = std::move(tw);
+      }
+      if (ok && frame_codebook) {
+        frame_codebook->assign(static_cast<std::size_t>(expect), -1);
+        for (std::size_t k = 0; k < alv->state.n_ent; ++k) {
+          const auto& st = alv->state.seq[k];
+          if (st.parent >= alv->sseq.n_ent) continue;
+          const auto& ph = alv->sseq.seq[st.parent];
+          if (ph.parent >= seq.size() || seq[ph.parent].word < 0) continue;  // silence
+          for (int f = st.start; f < st.start + st.duration && f < expect; ++f)
+            if (f >= 0) (*frame_codebook)[static_cast<std::size_t>(f)] = ph.id.pid.cipid;
+        }
       }
     }
     if (search) sv->vt->free(search);
@@ -593,7 +663,8 @@ struct SpeechEngine::Impl {
 
   // `check`: also score the script against free phone decoding (the mismatch test); recognize(),
   // which aligns words it has just recognised, needs none.
-  TranscriptResult transcript(Decoders& d, std::vector<ScriptWord> words, const std::vector<int16_t>& pcm, bool check) {
+  TranscriptResult transcript(Decoders& d, std::vector<ScriptWord> words, const std::vector<int16_t>& pcm, bool check,
+                              std::vector<int>* frame_codebook = nullptr) {
     TranscriptResult r;
     int32 gscore = 0;
     int frames = 0;
@@ -626,7 +697,7 @@ struct SpeechEngine::Impl {
     if (d.internal_ok) {
       Piece sp;
       int64_t sscore = 0;
-      if (align_states(d, words, sil_before, pcm, sp, sscore)) {
+      if (align_states(d, words, sil_before, pcm, sp, sscore, frame_codebook)) {
         r.piece = std::move(sp);
         r.route = "state-alignment";
       } else {
@@ -699,15 +770,15 @@ struct SpeechEngine::Impl {
     return merge(clip, utts, pieces);
   }
 
-  Piece recognize(Decoders& d, const std::vector<int16_t>& pcm) {
-    ps_decoder_t* ps = recognizer(d);
+  // The recogniser's words in `pcm`; `entries`: their dictionary entries (pronunciation variants).
+  Piece decode_words(ps_decoder_t* ps, const std::vector<int16_t>& pcm, std::vector<std::string>& entries) {
     Piece out;
+    entries.clear();
     if (ps_start_utt(ps) < 0 || ps_process_raw(ps, pcm.data(), pcm.size(), FALSE, TRUE) < 0 || ps_end_utt(ps) < 0)
       fail(ErrorCode::internal, "recognition failed");
     int32 score = 0;
     if (!ps_get_hyp(ps, &score)) return out;
     logmath_t* lmath = ps_get_logmath(ps);
-    std::vector<std::string> dict_words;
     for (ps_seg_t* seg = ps_seg_iter(ps); seg; seg = ps_seg_next(seg)) {
       std::string w = ps_seg_word(seg);
       if (is_filler(w)) continue;
@@ -716,15 +787,18 @@ struct SpeechEngine::Impl {
       int32 a = 0, l = 0, b = 0;
       double conf = std::clamp(logmath_exp(lmath, ps_seg_prob(seg, &a, &l, &b)), 0.0, 1.0);
       out.words.push_back({strip_variant(w), sf * kFrame, (ef + 1) * kFrame, conf});
-      dict_words.push_back(w);
+      entries.push_back(w);
     }
-    if (out.words.empty()) return out;
-    // Phones of the recognised words (their exact pronunciation variants).
+    return out;
+  }
+
+  // Recognised words as a script for the aligner (their exact pronunciation variants).
+  std::vector<ScriptWord> script_of(Decoders& d, ps_decoder_t* ps, const Piece& heard, const std::vector<std::string>& entries) {
     std::vector<ScriptWord> sw;
-    for (std::size_t i = 0; i < dict_words.size(); ++i) {
+    for (std::size_t i = 0; i < entries.size(); ++i) {
       ScriptWord s;
-      s.text = out.words[i].word;
-      s.dict = dict_words[i];
+      s.text = heard.words[i].word;
+      s.dict = entries[i];
       char* pron = ps_lookup_word(d.aligner.get(), s.dict.c_str());
       if (!pron) pron = ps_lookup_word(ps, s.dict.c_str());
       if (pron) {
@@ -733,6 +807,129 @@ struct SpeechEngine::Impl {
       }
       sw.push_back(std::move(s));
     }
+    return sw;
+  }
+
+  // The features PocketSphinx scores (cepstra, CMN, deltas; the model's streams concatenated), per frame.
+  static std::vector<float> features(ps_decoder_t* ps, const std::vector<int16_t>& pcm, std::size_t dims, int& n_frames) {
+    n_frames = 0;
+    fe_t* fe = ps_get_fe(ps);
+    feat_t* fcb = ps_get_feat(ps);
+    std::vector<float> out;
+    if (!fe || !fcb || pcm.empty()) return out;
+    const int32 ncep = fe_get_output_size(fe);
+    std::size_t n_samples = pcm.size();
+    int32 nfr = 0;
+    if (fe_process_frames(fe, nullptr, &n_samples, nullptr, &nfr, nullptr) < 0 || nfr <= 0) return out;
+    auto** cep = static_cast<mfcc_t**>(ckd_calloc_2d(static_cast<std::size_t>(nfr) + 1, static_cast<std::size_t>(ncep), sizeof(mfcc_t)));
+    const int16* ptr = pcm.data();
+    n_samples = pcm.size();
+    int32 ntail = 0;
+    fe_start_utt(fe);
+    const bool ok = fe_process_frames(fe, &ptr, &n_samples, cep, &nfr, nullptr) >= 0 && fe_end_utt(fe, cep[nfr], &ntail) >= 0;
+    if (ok) {
+      nfr += ntail;
+      mfcc_t*** feat = feat_array_alloc(fcb, nfr);
+      int32 n = nfr;
+      const int32 got = feat_s2mfc2feat_live(fcb, cep, &n, TRUE, TRUE, feat);
+      std::size_t have = 0;
+      for (uint32 st = 0; st < static_cast<uint32>(feat_dimension1(fcb)); ++st) have += static_cast<std::size_t>(feat_dimension2(fcb, st));
+      if (got > 0 && have == dims) {
+        out.reserve(static_cast<std::size_t>(got) * dims);
+        for (int32 f = 0; f < got; ++f)
+          for (uint32 st = 0; st < static_cast<uint32>(feat_dimension1(fcb)); ++st)
+            out.insert(out.end(), feat[f][st], feat[f][st] + feat_dimension2(fcb, st));
+        n_frames = got;
+      }
+      feat_array_free(feat);
+    }
+    ckd_free_2d(cep);
+    return out;
+  }
+
+  // Gives the recogniser the MLLR transform in `text` (ps_mllr_read reads only files).
+  bool set_transform(ps_decoder_t* ps, const std::string& text) {
+    const fs::path file = fs::temp_directory_path() / fmt::format("persona-mllr-{}-{}.txt", ::getpid(), ++transform_files);
+    {
+      std::FILE* f = std::fopen(file.string().c_str(), "w");
+      if (!f) return false;
+      const bool written = std::fwrite(text.data(), 1, text.size(), f) == text.size();
+      if (std::fclose(f) != 0 || !written) {
+        std::error_code ec;
+        fs::remove(file, ec);
+        return false;
+      }
+    }
+    ps_mllr_t* m = ps_mllr_read(file.string().c_str());
+    std::error_code ec;
+    fs::remove(file, ec);
+    return m && ps_update_mllr(ps, m) != nullptr;  // the decoder owns m now
+  }
+
+  const speech::GaussianCodebooks* codebooks() {
+    std::call_once(codebooks_once, [&] {
+      auto g = speech::GaussianCodebooks::load(dir / "en-us" / "means", dir / "en-us" / "variances", 1e-4f);
+      if (g) gaussians = std::move(g.value());
+      else log::warn("speaker adaptation off: {}", g.error().describe());
+    });
+    return gaussians ? &*gaussians : nullptr;
+  }
+
+  SpeakerProfile learn_speaker(const std::vector<AudioClip>& clips, const std::vector<std::string>& scripts) {
+    const speech::GaussianCodebooks* g = codebooks();
+    // A PTM model has one codebook per base phone (42 here); a semi-continuous one has one, a
+    // continuous one one per senone (thousands): base phones do not name their Gaussians there.
+    if (!g || g->n_codebooks < 2 || g->n_codebooks > 255)
+      fail(ErrorCode::unsupported, "speaker learning needs a phonetically tied (PTM) acoustic model", (dir / "en-us").string());
+    speech::MllrEstimator est(*g);
+    SpeakerProfile profile;
+    Lease d{*this};
+    Progress progress("learning the speaker", clips.size(), 2.0);
+    for (std::size_t i = 0; i < clips.size(); ++i) {
+      progress.step(i + 1);
+      const AudioClip& clip = clips[i];
+      auto skip = [&](const std::string& why) { log::warn("speaker line {}: {}; not used", i + 1, why); };
+      if (clip.duration() > cfg.max_utterance_s) {
+        skip(fmt::format("{:.0f} s is longer than a line ({:.0f} s)", clip.duration(), cfg.max_utterance_s));
+        continue;
+      }
+      if (clip.samples.empty() || !audible(clip, 0, clip.samples.size())) {
+        skip("no speech");
+        continue;
+      }
+      const auto sw = prepare(*d, normalize_text(scripts[i]), nullptr);
+      if (sw.empty()) {
+        skip("the script has no words");
+        continue;
+      }
+      const std::vector<int16_t> pcm = clip.to_int16();
+      std::vector<int> frame_cb;
+      const TranscriptResult tr = transcript(*d, sw, pcm, true, &frame_cb);
+      if (!fits(tr) || frame_cb.empty()) {
+        skip("the script does not fit its audio");
+        continue;
+      }
+      int n_frames = 0;
+      const auto dims = static_cast<std::size_t>(g->dims);
+      const std::vector<float> feat = features(d->aligner.get(), pcm, dims, n_frames);
+      const std::size_t n = std::min(frame_cb.size(), static_cast<std::size_t>(std::max(0, n_frames)));
+      for (std::size_t f = 0; f < n; ++f)
+        if (frame_cb[f] >= 0) est.add_frame(&feat[f * dims], frame_cb[f]);
+      ++profile.lines;
+    }
+    if (profile.lines == 0) fail(ErrorCode::invalid_data, "no line's script fits its audio: no speaker profile");
+    profile.frames = est.frames();
+    profile.transform = est.solve(kSpeakerPriorFrames, true);
+    log::info("speaker profile from {} lines ({:.1f} s of aligned speech)", profile.lines, profile.frames * kFrame);
+    return profile;
+  }
+
+  Piece recognize(Decoders& d, const std::vector<int16_t>& pcm) {
+    ps_decoder_t* ps = recognizer(d);
+    std::vector<std::string> entries;
+    Piece out = decode_words(ps, pcm, entries);
+    if (out.words.empty()) return out;
+    const std::vector<ScriptWord> sw = script_of(d, ps, out, entries);
     TranscriptResult tr = transcript(d, sw, pcm, false);
     if (tr.aligned) {
       for (std::size_t i = 0; i < out.words.size() && i < tr.piece.words.size(); ++i) {
@@ -767,12 +964,7 @@ struct SpeechEngine::Impl {
     double gscore = 0;
     double frames = 0;
     {
-      auto d = take();
-      struct Back {
-        Impl& impl;
-        std::unique_ptr<Decoders>& d;
-        ~Back() { impl.give(std::move(d)); }
-      } back{*this, d};
+      Lease d{*this};
       if (!d->internal_ok) return false;
       words = prepare(*d, text, &rep);
       if (words.empty()) fail(ErrorCode::invalid_argument, "no word of the script can be pronounced");
@@ -1068,6 +1260,30 @@ Result<Alignment> SpeechEngine::recognize(const AudioClip& clip) {
       return impl_->recognize(d, pcm);
     });
     return impl_->merge(clip, utts, pieces);
+  });
+}
+
+Result<SpeakerProfile> SpeechEngine::learn_speaker(const std::vector<AudioClip>& clips, const std::vector<std::string>& scripts) {
+  return capture([&]() -> SpeakerProfile {
+    if (clips.size() != scripts.size())
+      fail(ErrorCode::invalid_argument, fmt::format("learn_speaker: {} clips but {} scripts", clips.size(), scripts.size()));
+    if (!impl_->internal_ok) fail(ErrorCode::unsupported, "speaker learning needs PocketSphinx's state alignment");
+    return impl_->learn_speaker(clips, scripts);
+  });
+}
+
+Result<void> SpeechEngine::set_speaker(const std::optional<SpeakerProfile>& profile) {
+  return capture([&] {
+    if (profile) {
+      const speech::GaussianCodebooks* g = impl_->codebooks();
+      if (!g) fail(ErrorCode::unsupported, "speaker profiles need the acoustic model's Gaussians");
+      std::string why;
+      if (!speech::MllrEstimator::check(profile->transform, *g, why))
+        fail(ErrorCode::invalid_argument, "the speaker profile is not a transform for this model: " + why);
+    }
+    std::lock_guard lock(impl_->mutex);
+    impl_->speaker = profile ? profile->transform : std::string();
+    ++impl_->speaker_generation;
   });
 }
 

@@ -9,3 +9,12 @@ if(TARGET speech_dev_test)  # not configured in the sanitizer-only build
   target_include_directories(speech_dev_test PRIVATE ${PROJECT_SOURCE_DIR}/tracker/speech/tools)
 endif()
 persona_add_test(speech_long_script_test SOURCES long_script_test.cpp LIBS persona::speech persona::synth LABELS cpu)
+persona_add_test(speech_speaker_test SOURCES speaker_test.cpp LIBS persona::speech persona::synth LABELS cpu)
+if(TARGET speech_speaker_test)
+  target_include_directories(speech_speaker_test PRIVATE ${PROJECT_SOURCE_DIR}/tracker/speech)
+endif()
+if(TARGET persona)
+  add_test(NAME cli_speaker_profile_round_trip
+    COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/cli_speaker_test.sh $<TARGET_FILE:persona> ${CMAKE_CURRENT_BINARY_DIR}/cli-speaker)
+  set_tests_properties(cli_speaker_profile_round_trip PROPERTIES LABELS cpu)
+endif()

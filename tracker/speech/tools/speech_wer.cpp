@@ -2,9 +2,12 @@
 // (<dir>/transcripts.tsv "id<TAB>text", <dir>/wav16k/<id>.wav), for the stock pocketsphinx_continuous
 // and for persona with the settings given, in the same run. Prints aggregate figures (--per-file: also per file).
 //
-//   persona_speech_wer DIR [--stock] [--per-file] [--default] [--config NAME lw beam wbeam wip bestpath(0|1) [-arg value]...]...
+//   persona_speech_wer DIR [--stock] [--per-file] [--default] [--speaker-loo] [--config NAME lw beam wbeam wip bestpath(0|1) [-arg value]...]...
 // --default: SpeechConfig as it is; --config starts from it and replaces those five settings.
 // --per-file also prints each file's error count and hypothesis (to compare settings file by file).
+// --speaker-loo: each configuration again with speaker profiles, leave one out: a file is recognised
+// with a profile learned from the other files of its group (<dir>/sources.tsv, one speaker a group)
+// and their transcripts; files alone in their group stay speaker-independent.
 #include <chrono>
 #include <cstdio>
 #include <fstream>
@@ -30,6 +33,7 @@ int main(int argc, char** argv) {
   const fs::path dir = argv[1];
   bool stock = false;
   bool per_file = false;
+  bool speaker_loo = false;
   std::vector<std::pair<std::string, SpeechConfig>> configs;
   for (int i = 2; i < argc; ++i) {
     std::string a = argv[i];
@@ -37,6 +41,8 @@ int main(int argc, char** argv) {
       stock = true;
     } else if (a == "--per-file") {
       per_file = true;
+    } else if (a == "--speaker-loo") {
+      speaker_loo = true;
     } else if (a == "--config" && i + 6 < argc) {
       SpeechConfig c;
       std::string name = argv[++i];
@@ -46,7 +52,8 @@ int main(int argc, char** argv) {
       c.word_insertion_penalty = std::atof(argv[++i]);
       c.bestpath = std::atoi(argv[++i]) != 0;
       while (i + 2 < argc && argv[i + 1][0] == '-' && std::string(argv[i + 1]) != "--config" &&
-             std::string(argv[i + 1]) != "--stock" && std::string(argv[i + 1]) != "--per-file") {
+             std::string(argv[i + 1]) != "--stock" && std::string(argv[i + 1]) != "--per-file" &&
+             std::string(argv[i + 1]) != "--speaker-loo") {
         c.recognizer_args.push_back(argv[++i]);
         c.recognizer_args.push_back(argv[++i]);
       }
@@ -68,6 +75,17 @@ int main(int argc, char** argv) {
   if (items.empty()) {
     std::cerr << "no transcripts in " << dir << "\n";
     return 3;
+  }
+  std::map<std::string, std::string> group_of;  // file id -> speaker group
+  {
+    std::ifstream in(dir / "sources.tsv");
+    std::string line;
+    while (std::getline(in, line)) {
+      auto tab = line.find('\t');
+      if (tab == std::string::npos) continue;
+      auto tab2 = line.find('\t', tab + 1);
+      group_of[line.substr(0, tab)] = line.substr(tab + 1, tab2 == std::string::npos ? std::string::npos : tab2 - tab - 1);
+    }
   }
   std::vector<AudioClip> clips;
   std::vector<std::vector<std::string>> refs;
@@ -97,7 +115,13 @@ int main(int argc, char** argv) {
     double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     std::printf("stock pocketsphinx_continuous: WER %.1f%% (%zu/%zu), %.1f s wall\n", 100.0 * err / n_ref, err, n_ref, s);
   }
-  for (auto& [name, cfg] : configs) {
+  std::vector<std::pair<std::string, SpeechConfig>> runs;
+  for (const auto& [name, cfg] : configs) {
+    runs.emplace_back(name, cfg);
+    if (speaker_loo) runs.emplace_back(name + "+speaker-loo", cfg);
+  }
+  for (auto& [name, cfg] : runs) {
+    const bool loo = name.size() > 12 && name.substr(name.size() - 12) == "+speaker-loo";
     cfg.threads = 1;
     auto e = SpeechEngine::create(cfg);
     if (!e) {
@@ -106,7 +130,22 @@ int main(int argc, char** argv) {
     }
     std::size_t err = 0;
     const auto c0 = std::clock();
+    double learn_cpu = 0;
     for (std::size_t i = 0; i < clips.size(); ++i) {
+      if (loo) {
+        std::vector<AudioClip> others;
+        std::vector<std::string> scripts;
+        for (std::size_t j = 0; j < clips.size(); ++j)
+          if (j != i && group_of[items[j].first] == group_of[items[i].first]) {
+            others.push_back(clips[j]);
+            scripts.push_back(items[j].second);
+          }
+        const auto l0 = std::clock();
+        auto profile = others.empty() ? Result<SpeakerProfile>(Error{ErrorCode::not_found, "alone in its group", {}})
+                                      : e->learn_speaker(others, scripts);
+        learn_cpu += double(std::clock() - l0) / CLOCKS_PER_SEC;
+        if (!e->set_speaker(profile ? std::optional<SpeakerProfile>(*profile) : std::nullopt)) return 1;
+      }
       auto a = e->recognize(clips[i]);
       std::vector<std::string> hyp;
       if (a)
@@ -119,7 +158,7 @@ int main(int argc, char** argv) {
       }
       err += fe;
     }
-    const double cpu = double(std::clock() - c0) / CLOCKS_PER_SEC;
+    const double cpu = double(std::clock() - c0) / CLOCKS_PER_SEC - learn_cpu;
     std::printf("%s: WER %.1f%% (%zu/%zu), %.3f x real time (CPU, one thread, incl. phone alignment)\n", name.c_str(),
                 100.0 * err / n_ref, err, n_ref, cpu / audio_s);
     std::fflush(stdout);

@@ -78,6 +78,19 @@ struct AlignReport {
   std::vector<std::string> warnings;   // everything also logged as a warning
 };
 
+// One speaker's adaptation of the acoustic model: one MLLR transform of the means (and a scale of
+// the variances) per feature stream, learned from that speaker's lines with known scripts.
+struct SpeakerProfile {
+  std::string transform;  // PocketSphinx's MLLR text format
+  double frames = 0;      // aligned speech frames (10 ms) it was learned from
+  std::size_t lines = 0;  // lines whose scripts fitted their audio and were used
+};
+
+// A profile as JSON ({"format": "persona-speaker-profile", "version": 1, "lines", "frames", "mllr"}).
+Result<void> save_speaker_profile(const SpeakerProfile& profile, const std::filesystem::path& file);
+// Errors: missing file (not_found), not such a JSON (invalid_data, saying what and where).
+Result<SpeakerProfile> load_speaker_profile(const std::filesystem::path& file);
+
 class SpeechEngine {
  public:
   static Result<SpeechEngine> create(SpeechConfig config = {});
@@ -88,6 +101,13 @@ class SpeechEngine {
   Result<Alignment> recognize(const AudioClip& clip);
   Result<Alignment> align_transcript(const AudioClip& clip, std::string_view text, AlignReport* report = nullptr);
   Result<Alignment> decode_phones(const AudioClip& clip);
+
+  // Learns a speaker profile from clips of one speaker (each at most max_utterance_s) and their
+  // scripts: each line is aligned to its script, and the Gaussians of the aligned states give the
+  // transform. Lines whose script does not fit are skipped with a warning; an error when none fits.
+  Result<SpeakerProfile> learn_speaker(const std::vector<AudioClip>& clips, const std::vector<std::string>& scripts);
+  // Every later call decodes with `profile`'s adapted model; nullopt: the speaker-independent one.
+  Result<void> set_speaker(const std::optional<SpeakerProfile>& profile);
 
   // Whether the internal state alignment passed its layout check (else the public grammar route is used).
   bool internal_alignment_available() const;
