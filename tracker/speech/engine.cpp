@@ -32,9 +32,13 @@ namespace {
 constexpr double kFrame = 0.01;  // PocketSphinx frames: 10 ms
 const char* const kAlignSearch = "persona-align";
 const char* const kPhoneSearch = "persona-phones";
-// Target piece length for the state alignment of long audio: 0.034 x real time on 10 min at 5 s,
-// 0.038 at 10 s, 0.046 at 30 s (one grammar window each).
-constexpr double kPieceS = 5.0;
+// Long audio in transcript mode (align_long), on the 10-minute test (one CPU thread, x real time):
+// word grammar windows of at most kWindowS (30 s: 0.012 of it, 20 s: 0.010, 10 s: 0.011), then
+// state alignment in pieces of ~kPieceS cut at pauses (3 s: 0.019, 5 s: 0.020, 10 s: 0.024, 30 s:
+// 0.032; its cost per frame grows with the piece's phones). Boundaries: 87.3% within 20 ms at
+// 20 s / 3 s, 86.8% at 30 s / 5 s.
+constexpr double kWindowS = 20.0;
+constexpr double kPieceS = 3.0;
 // Speaker learning: frames of pseudo-data at "no change" that shrink a transform learned from
 // little speech (a line is ~300 frames).
 constexpr double kSpeakerPriorFrames = 200.0;
@@ -954,7 +958,7 @@ struct SpeechEngine::Impl {
   // max_utterance_s, and the pieces are state-aligned in parallel. False when no such cut exists.
   bool align_long(const AudioClip& clip, const std::vector<std::string>& text, AlignReport& rep,
                   TranscriptResult& tr, std::vector<Utterance>& utts, std::vector<Piece>& pieces) {
-    const double max_s = std::min(cfg.max_utterance_s, 120.0);
+    const double max_s = std::min(cfg.max_utterance_s, kWindowS);
     const double total = clip.duration();
     std::vector<ScriptWord> words;
     std::vector<bool> sil_before;

@@ -28,7 +28,8 @@ struct SpeechConfig {
   std::filesystem::path model_dir;
   unsigned threads = 0;           // decoding threads; 0: one per core
   // Long audio is cut at pauses into pieces at most this long. Transcript mode on longer audio runs its
-  // word grammar in windows of this length and cuts the script at pauses between its words.
+  // word grammar in windows of at most 20 s (or this, when shorter) and cuts the script at pauses
+  // between its words.
   double max_utterance_s = 30.0;
   // Recognition settings, chosen by measurement (docs/speech.md).
   double lm_weight = 8.0;
