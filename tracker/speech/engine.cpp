@@ -732,8 +732,10 @@ struct SpeechEngine::Impl {
     log::info("transcript: {:.0f} s of audio in {} pieces; anchoring the script by recognition", clip.duration(),
               utts.size());
     std::vector<HeardPiece> anchors(utts.size());
+    std::vector<std::vector<std::string>> entries(utts.size());
+    // Words only: the phones of a piece's recognition are aligned below, where the piece keeps it.
     std::vector<Piece> heard = run_pieces(clip, utts, [&](Decoders& d, const std::vector<int16_t>& pcm, std::size_t i) {
-      Piece p = recognize(d, pcm);
+      Piece p = decode_words(recognizer(d), pcm, entries[i]);
       anchors[i].words = p.words;
       std::tie(anchors[i].speech_start, anchors[i].speech_end) = speech_extent(pcm);
       return p;
@@ -751,10 +753,12 @@ struct SpeechEngine::Impl {
       if (sw.empty() && heard[i].words.empty()) return Piece{};  // neither script nor speech here
       log::debug("piece {} ({:.1f}-{:.1f} s): words {}-{} of the script, gap {:.1f}/frame, {:.0f}% unaligned", i,
                  utts[i].start(), utts[i].stop(), first[i], first[i + 1], tr.gap, 100 * tr.unaligned);
+      const bool keep_script = !sw.empty() && fits(tr);
+      Piece recognised = keep_script ? Piece{} : with_phones(d, std::move(heard[i]), entries[i], pcm);
       std::lock_guard lock(rep_mutex);
       for (auto& w : local.lts_words)
         if (std::find(rep.lts_words.begin(), rep.lts_words.end(), w) == rep.lts_words.end()) rep.lts_words.push_back(w);
-      if (!sw.empty() && fits(tr)) {
+      if (keep_script) {
         routes[i] = tr.route;
         return std::move(tr.piece);
       }
@@ -765,7 +769,7 @@ struct SpeechEngine::Impl {
                                     utts[i].start(), utts[i].stop(), sw.empty() ? " (no script words left for it)" : "");
       log::warn("{}", msg);
       rep.warnings.push_back(msg);
-      return std::move(heard[i]);
+      return recognised;
     });
     rep.route.clear();
     for (const auto& r : routes)
@@ -929,11 +933,15 @@ struct SpeechEngine::Impl {
   }
 
   Piece recognize(Decoders& d, const std::vector<int16_t>& pcm) {
-    ps_decoder_t* ps = recognizer(d);
     std::vector<std::string> entries;
-    Piece out = decode_words(ps, pcm, entries);
+    Piece out = decode_words(recognizer(d), pcm, entries);
+    return with_phones(d, std::move(out), entries, pcm);
+  }
+
+  // Recognised words (decode_words) with their phones, aligned to `pcm`; word times from the alignment.
+  Piece with_phones(Decoders& d, Piece out, const std::vector<std::string>& entries, const std::vector<int16_t>& pcm) {
     if (out.words.empty()) return out;
-    const std::vector<ScriptWord> sw = script_of(d, ps, out, entries);
+    const std::vector<ScriptWord> sw = script_of(d, recognizer(d), out, entries);
     TranscriptResult tr = transcript(d, sw, pcm, false);
     if (tr.aligned) {
       for (std::size_t i = 0; i < out.words.size() && i < tr.piece.words.size(); ++i) {
