@@ -140,6 +140,16 @@ void MllrEstimator::add_frame(const float* feature, int codebook) {
   frames_ += 1;
 }
 
+MllrEstimator& MllrEstimator::operator+=(const MllrEstimator& other) {
+  for (std::size_t i = 0; i < occ_.size(); ++i) occ_[i] += other.occ_[i];
+  for (std::size_t i = 0; i < first_.size(); ++i) {
+    first_[i] += other.first_[i];
+    second_[i] += other.second_[i];
+  }
+  frames_ += other.frames_;
+  return *this;
+}
+
 namespace {
 
 // Header and one stream's A (row-major), b and variance scales h, as ps_mllr_read expects.

@@ -38,6 +38,8 @@ class MllrEstimator {
   // One frame: its feature vector (all streams, concatenated) and the codebook of its aligned state.
   void add_frame(const float* feature, int codebook);
   double frames() const { return frames_; }
+  // Adds another estimator's statistics (of the same model): one estimator per thread, summed.
+  MllrEstimator& operator+=(const MllrEstimator& other);
   // The transform in PocketSphinx's MLLR text format (ps_mllr_read). `prior_frames` frames of
   // pseudo-data at the identity shrink the estimate towards no change when little speech was seen.
   // `variances`: also one variance scale per dimension (else 1).

@@ -61,6 +61,31 @@ struct PsFree {
 };
 using PsPtr = std::unique_ptr<ps_decoder_t, PsFree>;
 
+// Every utterance is a stream of its own: PocketSphinx keeps the noise estimate (and the stream's
+// frame count) from one utterance to the next within a stream, so a clip's result depended on the
+// clips decoded before it on the same decoder. A fresh stream's estimate starts from its first
+// frame; one pass of the front end over the utterance primes it (~0.003 x real time).
+bool start_stream(ps_decoder_t* ps, const std::vector<int16_t>& pcm) {
+  if (ps_start_stream(ps) < 0) return false;
+  fe_t* fe = ps_get_fe(ps);
+  if (!fe || pcm.empty()) return true;
+  constexpr int32 kBlock = 64;
+  auto** cep = static_cast<mfcc_t**>(ckd_calloc_2d(kBlock + 1, static_cast<std::size_t>(fe_get_output_size(fe)), sizeof(mfcc_t)));
+  const int16* ptr = pcm.data();
+  std::size_t left = pcm.size();
+  bool ok = fe_start_utt(fe) >= 0;
+  while (ok && left > 0) {
+    int32 nfr = kBlock;
+    const std::size_t before = left;
+    ok = fe_process_frames(fe, &ptr, &left, cep, &nfr, nullptr) >= 0 && (left < before || nfr > 0);
+  }
+  int32 ntail = 0;
+  ok = fe_end_utt(fe, cep[0], &ntail) >= 0 && ok;
+  ckd_free_2d(cep);
+  return ok;
+}
+bool start_utterance(ps_decoder_t* ps, const std::vector<int16_t>& pcm) { return start_stream(ps, pcm) && ps_start_utt(ps) >= 0; }
+
 PsPtr make_decoder(const std::vector<std::string>& args) {
   std::vector<char*> argv;
   argv.push_back(const_cast<char*>("persona"));
@@ -355,7 +380,7 @@ struct SpeechEngine::Impl {
     if (ps_set_fsg(ps, kAlignSearch, fsg) < 0 || ps_set_search(ps, kAlignSearch) < 0) {
       fail(ErrorCode::internal, "PocketSphinx rejected the alignment grammar");
     }
-    bool ok = ps_start_utt(ps) >= 0 && ps_process_raw(ps, pcm.data(), pcm.size(), FALSE, TRUE) >= 0 &&
+    bool ok = start_utterance(ps, pcm) && ps_process_raw(ps, pcm.data(), pcm.size(), FALSE, TRUE) >= 0 &&
               ps_end_utt(ps) >= 0;
     frames = ps_get_n_frames(ps);
     const char* hyp = ok ? ps_get_hyp(ps, &score) : nullptr;
@@ -431,7 +456,7 @@ struct SpeechEngine::Impl {
     ps_unset_search(ps, kAlignSearch);
     if (ps_set_fsg(ps, kAlignSearch, fsg) < 0 || ps_set_search(ps, kAlignSearch) < 0)
       fail(ErrorCode::internal, "PocketSphinx rejected the alignment grammar");
-    bool ok = ps_start_utt(ps) >= 0 && ps_process_raw(ps, pcm.data(), pcm.size(), FALSE, TRUE) >= 0 &&
+    bool ok = start_utterance(ps, pcm) && ps_process_raw(ps, pcm.data(), pcm.size(), FALSE, TRUE) >= 0 &&
               ps_end_utt(ps) >= 0;
     frames = ps_get_n_frames(ps);
     if (!ok || !ps_get_hyp(ps, &score)) {
@@ -530,7 +555,7 @@ struct SpeechEngine::Impl {
     if (search) {
       // The previous search's active senones would otherwise stay on and be scored every frame.
       in::acmod_clear_active(dl->acmod);
-      ok = in::acmod_start_utt(dl->acmod) >= 0 && sv->vt->start(search) >= 0;
+      ok = start_stream(d.aligner.get(), pcm) && in::acmod_start_utt(dl->acmod) >= 0 && sv->vt->start(search) >= 0;
       const int16_t* ptr = pcm.data();
       std::size_t n = pcm.size();
       while (ok && in::acmod_process_raw(dl->acmod, &ptr, &n, TRUE) > 0) {
@@ -593,7 +618,7 @@ struct SpeechEngine::Impl {
     ps_decoder_t* ps = d.aligner.get();
     Piece out;
     if (ps_set_search(ps, kPhoneSearch) < 0) fail(ErrorCode::internal, "phone search missing");
-    if (ps_start_utt(ps) < 0 || ps_process_raw(ps, pcm.data(), pcm.size(), FALSE, TRUE) < 0 || ps_end_utt(ps) < 0)
+    if (!start_utterance(ps, pcm) || ps_process_raw(ps, pcm.data(), pcm.size(), FALSE, TRUE) < 0 || ps_end_utt(ps) < 0)
       fail(ErrorCode::internal, "phone decoding failed");
     int32 s = 0;
     ps_get_hyp(ps, &s);
@@ -782,7 +807,7 @@ struct SpeechEngine::Impl {
   Piece decode_words(ps_decoder_t* ps, const std::vector<int16_t>& pcm, std::vector<std::string>& entries) {
     Piece out;
     entries.clear();
-    if (ps_start_utt(ps) < 0 || ps_process_raw(ps, pcm.data(), pcm.size(), FALSE, TRUE) < 0 || ps_end_utt(ps) < 0)
+    if (!start_utterance(ps, pcm) || ps_process_raw(ps, pcm.data(), pcm.size(), FALSE, TRUE) < 0 || ps_end_utt(ps) < 0)
       fail(ErrorCode::internal, "recognition failed");
     int32 score = 0;
     if (!ps_get_hyp(ps, &score)) return out;
@@ -824,7 +849,7 @@ struct SpeechEngine::Impl {
     fe_t* fe = ps_get_fe(ps);
     feat_t* fcb = ps_get_feat(ps);
     std::vector<float> out;
-    if (!fe || !fcb || pcm.empty()) return out;
+    if (!fe || !fcb || pcm.empty() || !start_stream(ps, pcm)) return out;  // the noise estimate decoding had
     const int32 ncep = fe_get_output_size(fe);
     std::size_t n_samples = pcm.size();
     int32 nfr = 0;
@@ -889,45 +914,41 @@ struct SpeechEngine::Impl {
     // continuous one one per senone (thousands): base phones do not name their Gaussians there.
     if (!g || g->n_codebooks < 2 || g->n_codebooks > 255)
       fail(ErrorCode::unsupported, "speaker learning needs a phonetically tied (PTM) acoustic model", (dir / "en-us").string());
-    speech::MllrEstimator est(*g);
-    SpeakerProfile profile;
-    Lease d{*this};
-    Progress progress("learning the speaker", clips.size(), 2.0);
-    for (std::size_t i = 0; i < clips.size(); ++i) {
-      progress.step(i + 1);
+    // One estimator per thread, summed at the end.
+    std::vector<speech::MllrEstimator> est;
+    std::vector<std::size_t> used;
+    const unsigned max_threads = static_cast<unsigned>(std::max<std::size_t>(
+        1, std::min<std::size_t>(cfg.threads ? cfg.threads : std::max(1u, std::thread::hardware_concurrency()), clips.size())));
+    for (unsigned t = 0; t < max_threads; ++t) est.emplace_back(*g);
+    used.assign(max_threads, 0);
+    parallel_for(clips.size(), "learning the speaker", [&](Decoders& d, std::size_t i, unsigned slot) {
       const AudioClip& clip = clips[i];
       auto skip = [&](const std::string& why) { log::warn("speaker line {}: {}; not used", i + 1, why); };
-      if (clip.duration() > cfg.max_utterance_s) {
-        skip(fmt::format("{:.0f} s is longer than a line ({:.0f} s)", clip.duration(), cfg.max_utterance_s));
-        continue;
-      }
-      if (clip.samples.empty() || !audible(clip, 0, clip.samples.size())) {
-        skip("no speech");
-        continue;
-      }
-      const auto sw = prepare(*d, normalize_text(scripts[i]), nullptr);
-      if (sw.empty()) {
-        skip("the script has no words");
-        continue;
-      }
+      if (clip.duration() > cfg.max_utterance_s)
+        return skip(fmt::format("{:.0f} s is longer than a line ({:.0f} s)", clip.duration(), cfg.max_utterance_s));
+      if (clip.samples.empty() || !audible(clip, 0, clip.samples.size())) return skip("no speech");
+      const auto sw = prepare(d, normalize_text(scripts[i]), nullptr);
+      if (sw.empty()) return skip("the script has no words");
       const std::vector<int16_t> pcm = clip.to_int16();
       std::vector<int> frame_cb;
-      const TranscriptResult tr = transcript(*d, sw, pcm, true, &frame_cb);
-      if (!fits(tr) || frame_cb.empty()) {
-        skip("the script does not fit its audio");
-        continue;
-      }
+      const TranscriptResult tr = transcript(d, sw, pcm, true, &frame_cb);
+      if (!fits(tr) || frame_cb.empty()) return skip("the script does not fit its audio");
       int n_frames = 0;
       const auto dims = static_cast<std::size_t>(g->dims);
-      const std::vector<float> feat = features(d->aligner.get(), pcm, dims, n_frames);
+      const std::vector<float> feat = features(d.aligner.get(), pcm, dims, n_frames);
       const std::size_t n = std::min(frame_cb.size(), static_cast<std::size_t>(std::max(0, n_frames)));
       for (std::size_t f = 0; f < n; ++f)
-        if (frame_cb[f] >= 0) est.add_frame(&feat[f * dims], frame_cb[f]);
-      ++profile.lines;
+        if (frame_cb[f] >= 0) est[slot].add_frame(&feat[f * dims], frame_cb[f]);
+      ++used[slot];
+    });
+    SpeakerProfile profile;
+    for (std::size_t t = 0; t < est.size(); ++t) {
+      if (t > 0) est[0] += est[t];
+      profile.lines += used[t];
     }
     if (profile.lines == 0) fail(ErrorCode::invalid_data, "no line's script fits its audio: no speaker profile");
-    profile.frames = est.frames();
-    profile.transform = est.solve(kSpeakerPriorFrames, true);
+    profile.frames = est[0].frames();
+    profile.transform = est[0].solve(kSpeakerPriorFrames, true);
     log::info("speaker profile from {} lines ({:.1f} s of aligned speech)", profile.lines, profile.frames * kFrame);
     return profile;
   }
@@ -1132,44 +1153,50 @@ struct SpeechEngine::Impl {
     return false;
   }
 
-  // Runs `work` on every piece, in parallel, one decoder set per thread.
+  // Runs work(decoders, i, slot) for i in [0, n) on up to `threads` threads, each with its own
+  // decoders; `slot` (< the returned thread count) names the thread. The first error is rethrown.
   template <class F>
-  std::vector<Piece> run_pieces(const AudioClip& clip, const std::vector<Utterance>& utts, F&& work) {
-    std::vector<Piece> out(utts.size());
+  unsigned parallel_for(std::size_t n, const char* what, F&& work) {
     unsigned n_threads = cfg.threads ? cfg.threads : std::max(1u, std::thread::hardware_concurrency());
-    n_threads = std::min<unsigned>(n_threads, static_cast<unsigned>(utts.size()));
+    n_threads = static_cast<unsigned>(std::max<std::size_t>(1, std::min<std::size_t>(n_threads, n)));
     std::atomic<std::size_t> next{0}, done{0};
     std::mutex err_mutex;
     std::optional<Error> first_error;
-    Progress progress("decoding utterances", utts.size(), 2.0);
+    Progress progress(what, n, 2.0);
     std::mutex progress_mutex;
-    auto worker = [&]() {
+    auto worker = [&](unsigned slot) {
       auto r = capture([&]() {
-        auto d = take();
-        for (std::size_t i; (i = next++) < utts.size();) {
-          if (audible(clip, utts[i].begin, utts[i].end)) {
-            std::vector<int16_t> pcm = clip.to_int16(utts[i].begin, utts[i].end);
-            out[i] = work(*d, pcm, i);
-          }
+        Lease d{*this};
+        for (std::size_t i; (i = next++) < n;) {
+          work(*d, i, slot);
           std::lock_guard lock(progress_mutex);
           progress.step(++done);
         }
-        give(std::move(d));
       });
       if (!r) {
         std::lock_guard lock(err_mutex);
         if (!first_error) first_error = r.error();
-        next = utts.size();
+        next = n;
       }
     };
     if (n_threads <= 1) {
-      worker();
+      worker(0);
     } else {
       std::vector<std::thread> threads;
-      for (unsigned t = 0; t < n_threads; ++t) threads.emplace_back(worker);
+      for (unsigned t = 0; t < n_threads; ++t) threads.emplace_back(worker, t);
       for (auto& t : threads) t.join();
     }
     if (first_error) throw Exception(*first_error);
+    return n_threads;
+  }
+
+  // Runs `work` on every audible piece, in parallel, one decoder set per thread.
+  template <class F>
+  std::vector<Piece> run_pieces(const AudioClip& clip, const std::vector<Utterance>& utts, F&& work) {
+    std::vector<Piece> out(utts.size());
+    parallel_for(utts.size(), "decoding utterances", [&](Decoders& d, std::size_t i, unsigned) {
+      if (audible(clip, utts[i].begin, utts[i].end)) out[i] = work(d, clip.to_int16(utts[i].begin, utts[i].end), i);
+    });
     return out;
   }
 

@@ -497,22 +497,19 @@ TEST(Speech, TenMinutesKeepTimingToTheEnd) {
   EXPECT_GE(sc.share(), 0.5);
 }
 
-}  // namespace
-}  // namespace persona
-
-namespace persona {
-namespace {
 
 // The same clip and script give the same phones whatever the decoders did before: other audio,
 // other modes, letter-to-sound words added to their dictionaries, a noisy clip that runs the
 // reference pass.
+// The same phones at the same times.
+bool same_phones(const Alignment& x, const Alignment& y) {
+  if (x.phones.size() != y.phones.size()) return false;
+  for (std::size_t i = 0; i < x.phones.size(); ++i)
+    if (x.phones[i].phone != y.phones[i].phone || std::abs(x.phones[i].start - y.phones[i].start) > 1e-9) return false;
+  return true;
+}
+
 TEST(Speech, SameScriptSameResultAfterOtherWork) {
-  auto same = [](const Alignment& x, const Alignment& y) {
-    if (x.phones.size() != y.phones.size()) return false;
-    for (std::size_t i = 0; i < x.phones.size(); ++i)
-      if (x.phones[i].phone != y.phones[i].phone || std::abs(x.phones[i].start - y.phones[i].start) > 1e-9) return false;
-    return true;
-  };
   const AudioClip a = test::to_clip(test::speak(kSentences[3]));
   AudioClip b = test::to_clip(test::speak(kSentences[5], "kal"));
   for (auto& x : b.samples) x *= 0.2f;
@@ -526,7 +523,7 @@ TEST(Speech, SameScriptSameResultAfterOtherWork) {
   ASSERT_TRUE(first) << first.error().describe();
   auto again = engine().align_transcript(a, kSentences[3]);
   ASSERT_TRUE(again);
-  EXPECT_TRUE(same(*first, *again)) << "twice in a row";
+  EXPECT_TRUE(same_phones(*first, *again)) << "twice in a row";
   ASSERT_TRUE(engine().align_transcript(b, kSentences[5]));
   ASSERT_TRUE(engine().decode_phones(b));
   ASSERT_TRUE(engine().recognize(b));
@@ -536,7 +533,38 @@ TEST(Speech, SameScriptSameResultAfterOtherWork) {
   EXPECT_TRUE(rep.reference_scored) << rep.score_per_frame;
   auto later = engine().align_transcript(a, kSentences[3]);
   ASSERT_TRUE(later);
-  EXPECT_TRUE(same(*first, *later)) << "after other audio, modes, LTS words and a referenced noisy clip";
+  EXPECT_TRUE(same_phones(*first, *later)) << "after other audio, modes, LTS words and a referenced noisy clip";
+}
+
+// Each clip is its own stream: a clip's phones are exactly those a fresh engine gives it, also
+// right after a loud noisy clip on the same decoders (PocketSphinx carries its noise estimate from
+// utterance to utterance within a stream).
+TEST(Speech, EachClipDecodesAsOnAFreshEngine) {
+  SpeechConfig one;
+  one.threads = 1;
+  auto shared = SpeechEngine::create(one);
+  ASSERT_TRUE(shared) << shared.error().describe();
+  for (std::size_t k = 0; k < 6; ++k) {
+    const AudioClip clip = test::to_clip(test::speak(kSentences[k]));
+    AudioClip noisy = clip;
+    unsigned seed = static_cast<unsigned>(k) + 1;
+    for (auto& x : noisy.samples) {
+      seed = seed * 1103515245u + 12345u;
+      x += 0.1f * (static_cast<float>((seed >> 16) & 0x7fff) / 16384.0f - 1.0f);
+    }
+    auto fresh = SpeechEngine::create(one);
+    ASSERT_TRUE(fresh) << fresh.error().describe();
+    auto ft = fresh->align_transcript(clip, kSentences[k]);
+    auto fr = fresh->recognize(clip);
+    ASSERT_TRUE(ft && fr);
+    ASSERT_TRUE(shared->align_transcript(noisy, kSentences[k]));
+    auto st = shared->align_transcript(clip, kSentences[k]);
+    ASSERT_TRUE(shared->recognize(noisy));
+    auto sr = shared->recognize(clip);
+    ASSERT_TRUE(st && sr);
+    EXPECT_TRUE(same_phones(*ft, *st)) << "transcript, sentence " << k;
+    EXPECT_TRUE(same_phones(*fr, *sr)) << "recognition, sentence " << k;
+  }
 }
 
 }  // namespace
