@@ -10,9 +10,8 @@ if(TARGET speech_dev_test)  # not configured in the sanitizer-only build
 endif()
 persona_add_test(speech_long_script_test SOURCES long_script_test.cpp LIBS persona::speech persona::synth LABELS cpu)
 persona_add_test(speech_speaker_test SOURCES speaker_test.cpp LIBS persona::speech persona::synth LABELS cpu)
-if(TARGET speech_speaker_test)
-  target_include_directories(speech_speaker_test PRIVATE ${PROJECT_SOURCE_DIR}/tracker/speech)
-endif()
+persona_add_test(speech_mllr_test SOURCES mllr_test.cpp LIBS persona::speech LABELS cpu SANITIZE)
+target_include_directories(speech_mllr_test PRIVATE ${PROJECT_SOURCE_DIR}/tracker/speech)
 if(TARGET persona)
   add_test(NAME cli_speaker_profile_round_trip
     COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/cli_speaker_test.sh $<TARGET_FILE:persona> ${CMAKE_CURRENT_BINARY_DIR}/cli-speaker)
