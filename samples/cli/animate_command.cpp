@@ -111,7 +111,7 @@ PERSONA_COMMAND(
           ->needs(audio);
       sub.add_option("--alignment", o->alignment, "alignment JSON written by `persona align`, instead of --audio")
           ->excludes(audio);
-      sub.add_option("--speaker", o->speaker, "speaker profile from `persona speaker` (adapts recognition)");
+      sub.add_option("--speaker", o->speaker, "speaker profile from `persona speaker` (adapts recognition)")->needs(audio);
       sub.add_option("--out", o->out, "output file, .json or .csv")->required();
       sub.add_option("--fps", o->fps, "output frame rate")->check(CLI::Range(1.0, 1000.0))->capture_default_str();
       sub.add_option("--duration", o->duration, "seconds to cover (default: the audio's length, or the alignment's end)");

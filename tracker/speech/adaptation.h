@@ -1,9 +1,9 @@
 #pragma once
-// Unsupervised speaker adaptation for recognition: one MLLR mean transform per feature stream (the
-// model's three 13-dimensional streams), estimated from the Viterbi state alignment of a first
-// pass's words and handed to PocketSphinx through its public ps_update_mllr. The en-us model is
-// phonetically tied (PTM): every state of a base phone scores from that phone's codebook, so the
-// alignment's base phone names the Gaussians a frame belongs to.
+// Speaker adaptation for recognition (speaker profiles): one MLLR mean transform and variance scale
+// per feature stream (the model's three 13-dimensional streams), estimated from the Viterbi state
+// alignment of a speaker's lines to their scripts and handed to PocketSphinx through its public
+// ps_update_mllr. The en-us model is phonetically tied (PTM): every state of a base phone scores
+// from that phone's codebook, so the alignment's base phone names the Gaussians a frame belongs to.
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -31,7 +31,7 @@ struct GaussianCodebooks {
   }
 };
 
-// Accumulates one utterance's statistics and solves the transform.
+// Accumulates the statistics of aligned frames and solves the transform.
 class MllrEstimator {
  public:
   explicit MllrEstimator(const GaussianCodebooks& model);
