@@ -160,8 +160,7 @@ struct Decoders {
   PsPtr grammar;     // the word grammar pass, with cheaper acoustic scoring
   PsPtr recognizer;  // trigram LM (made on first use)
   bool internal_ok = false;
-  std::string speaker;              // the speaker transform these decoders hold ("": none)
-  unsigned speaker_generation = 0;  // of Impl::speaker when applied
+  std::string speaker;  // the speaker transform these decoders hold ("": none)
 };
 
 struct SpeechEngine::Impl {
@@ -174,8 +173,7 @@ struct SpeechEngine::Impl {
   std::once_flag codebooks_once;
   std::optional<speech::GaussianCodebooks> gaussians;  // for speaker adaptation (loaded on first use)
   std::atomic<unsigned> transform_files{0};
-  std::string speaker;              // set_speaker's transform ("": speaker-independent); under `mutex`
-  unsigned speaker_generation = 0;  // counts set_speaker calls; under `mutex`
+  std::string speaker;  // set_speaker's transform ("": speaker-independent); under `mutex`
 
   std::vector<std::string> base_args() const {
     return {"-hmm", (dir / "en-us").string(), "-dict", (dir / "cmudict-en-us.dict").string(),
@@ -228,29 +226,22 @@ struct SpeechEngine::Impl {
     return d;
   }
 
-  // The decoders that a speaker transform adapts.
-  static std::vector<ps_decoder_t*> adapted_decoders(Decoders& d) {
-    return {d.recognizer.get()};
-  }
-
-  // Brings a thread's decoders to the speaker transform set_speaker chose.
+  // Brings a thread's decoders to the speaker transform set_speaker chose. Only the recogniser is
+  // adapted (on the aligners a profile moved boundaries the wrong way, docs/speech.md); one made
+  // later gets d.speaker when it is made.
   void sync_speaker(Decoders& d) {
     std::string want;
-    unsigned gen = 0;
     {
       std::lock_guard lock(mutex);
-      if (d.speaker_generation == speaker_generation) return;
+      if (d.speaker == speaker) return;
       want = speaker;
-      gen = speaker_generation;
     }
-    if (want != d.speaker) {
-      const speech::GaussianCodebooks* g = codebooks();
-      const std::string text = want.empty() && g ? speech::MllrEstimator::identity(*g) : want;
-      for (ps_decoder_t* ps : adapted_decoders(d))
-        if (ps && !set_transform(ps, text)) fail(ErrorCode::internal, "cannot apply the speaker transform");
-      d.speaker = want;
+    if (d.recognizer) {
+      const speech::GaussianCodebooks* g = codebooks();  // loaded: a profile was checked against it
+      if (!g || !set_transform(d.recognizer.get(), want.empty() ? speech::MllrEstimator::identity(*g) : want))
+        fail(ErrorCode::internal, "cannot apply the speaker transform");
     }
-    d.speaker_generation = gen;
+    d.speaker = std::move(want);
   }
   void give(std::unique_ptr<Decoders> d) {
     std::lock_guard lock(mutex);
@@ -460,22 +451,6 @@ struct SpeechEngine::Impl {
               ps_end_utt(ps) >= 0;
     frames = ps_get_n_frames(ps);
     if (!ok || !ps_get_hyp(ps, &score)) {
-      // Pruning can lose the one path of a long grammar: once more with beams 1e-32 wider (the
-      // search reads them from the configuration when the grammar is set).
-      cmd_ln_t* config = ps_get_config(ps);
-      const double beam = cmd_ln_float_r(config, "-beam");
-      if (beam > 1e-70) {
-        log::debug("word grammar: no path through {} words ({} frames); widening the beams", words.size(), frames);
-        const double pbeam = cmd_ln_float_r(config, "-pbeam"), wbeam = cmd_ln_float_r(config, "-wbeam");
-        cmd_ln_set_float_r(config, "-beam", beam * 1e-32);
-        cmd_ln_set_float_r(config, "-pbeam", pbeam * 1e-32);
-        cmd_ln_set_float_r(config, "-wbeam", wbeam * 1e-32);
-        const bool again = align_words(d, words, pcm, sil_before, spans, score, frames, pauses, prefix);
-        cmd_ln_set_float_r(config, "-beam", beam);
-        cmd_ln_set_float_r(config, "-pbeam", pbeam);
-        cmd_ln_set_float_r(config, "-wbeam", wbeam);
-        return again;
-      }
       log::debug("word grammar: no path through {} words ({} frames)", words.size(), frames);
       return false;
     }
@@ -917,10 +892,8 @@ struct SpeechEngine::Impl {
     // One estimator per thread, summed at the end.
     std::vector<speech::MllrEstimator> est;
     std::vector<std::size_t> used;
-    const unsigned max_threads = static_cast<unsigned>(std::max<std::size_t>(
-        1, std::min<std::size_t>(cfg.threads ? cfg.threads : std::max(1u, std::thread::hardware_concurrency()), clips.size())));
-    for (unsigned t = 0; t < max_threads; ++t) est.emplace_back(*g);
-    used.assign(max_threads, 0);
+    for (unsigned t = 0; t < threads_for(clips.size()); ++t) est.emplace_back(*g);
+    used.assign(est.size(), 0);
     parallel_for(clips.size(), "learning the speaker", [&](Decoders& d, std::size_t i, unsigned slot) {
       const AudioClip& clip = clips[i];
       auto skip = [&](const std::string& why) { log::warn("speaker line {}: {}; not used", i + 1, why); };
@@ -982,9 +955,9 @@ struct SpeechEngine::Impl {
     return out;
   }
 
-  // Audio longer than max_utterance_s: the word grammar runs over the whole file (no int16 frame
-  // counts there), the script is cut at pauses between words into pieces of at most
-  // max_utterance_s, and the pieces are state-aligned in parallel. False when no such cut exists.
+  // Audio longer than max_utterance_s: the word grammar runs in windows of at most kWindowS, the
+  // script is cut at pauses between its words into pieces of ~kPieceS, and the pieces are
+  // state-aligned in parallel. False when a window has no pause to cut at.
   bool align_long(const AudioClip& clip, const std::vector<std::string>& text, AlignReport& rep,
                   TranscriptResult& tr, std::vector<Utterance>& utts, std::vector<Piece>& pieces) {
     const double max_s = std::min(cfg.max_utterance_s, kWindowS);
@@ -1153,12 +1126,17 @@ struct SpeechEngine::Impl {
     return false;
   }
 
-  // Runs work(decoders, i, slot) for i in [0, n) on up to `threads` threads, each with its own
-  // decoders; `slot` (< the returned thread count) names the thread. The first error is rethrown.
+  // Runs work(decoders, i, slot) for i in [0, n) on threads_for(n) threads, each with its own
+  // decoders; `slot` (< threads_for(n)) names the thread. The first error is rethrown.
+  // Threads for n items: SpeechConfig::threads (0: one per core), at most n, at least 1.
+  unsigned threads_for(std::size_t n) const {
+    const unsigned t = cfg.threads ? cfg.threads : std::max(1u, std::thread::hardware_concurrency());
+    return static_cast<unsigned>(std::max<std::size_t>(1, std::min<std::size_t>(t, n)));
+  }
+
   template <class F>
-  unsigned parallel_for(std::size_t n, const char* what, F&& work) {
-    unsigned n_threads = cfg.threads ? cfg.threads : std::max(1u, std::thread::hardware_concurrency());
-    n_threads = static_cast<unsigned>(std::max<std::size_t>(1, std::min<std::size_t>(n_threads, n)));
+  void parallel_for(std::size_t n, const char* what, F&& work) {
+    const unsigned n_threads = threads_for(n);
     std::atomic<std::size_t> next{0}, done{0};
     std::mutex err_mutex;
     std::optional<Error> first_error;
@@ -1187,7 +1165,6 @@ struct SpeechEngine::Impl {
       for (auto& t : threads) t.join();
     }
     if (first_error) throw Exception(*first_error);
-    return n_threads;
   }
 
   // Runs `work` on every audible piece, in parallel, one decoder set per thread.
@@ -1322,7 +1299,6 @@ Result<void> SpeechEngine::set_speaker(const std::optional<SpeakerProfile>& prof
     }
     std::lock_guard lock(impl_->mutex);
     impl_->speaker = profile ? profile->transform : std::string();
-    ++impl_->speaker_generation;
   });
 }
 

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <fstream>
 #include <mutex>
 #include <random>
@@ -56,6 +57,9 @@ Result<SynthUtterance> synthesize(std::string_view text, std::string_view voice,
   // flite keeps global state: one synthesis at a time.
   static std::mutex synth_mutex;
   std::lock_guard lock(synth_mutex);
+  // The cluster-unit voices (slt, rms, awb) draw their unvoiced excitation from rand(): seeded here,
+  // the same text and voice give the same speech whatever was synthesised before.
+  std::srand(1);
   cst_utterance* utt = flite_synth_text(t.c_str(), v);
   if (!utt) return Error{ErrorCode::internal, "flite could not synthesise the text", t};
   SynthUtterance out;

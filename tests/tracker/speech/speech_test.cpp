@@ -284,14 +284,29 @@ test::FliteSpeech concatenated(const std::vector<std::string>& texts, const std:
   return all;
 }
 
+// The ten sentences and the first four again (~35 s, slt): longer than one piece. Made once.
+struct FourteenSentences {
+  std::vector<std::string> texts;
+  std::string script;
+  test::FliteSpeech speech;
+  AudioClip clip;
+};
+const FourteenSentences& fourteen_sentences() {
+  static const FourteenSentences f = [] {
+    FourteenSentences x;
+    x.texts.assign(std::begin(kSentences), std::end(kSentences));
+    x.texts.insert(x.texts.end(), std::begin(kSentences), std::begin(kSentences) + 4);
+    x.speech = concatenated(x.texts, "slt", x.script);
+    x.clip = test::to_clip(x.speech);
+    return x;
+  }();
+  return f;
+}
+
 TEST(Speech, TranscriptLongerThanOnePieceIsCutAtPauses) {
   // Longer than max_utterance_s: cut at pauses, the pieces aligned apart, boundaries as good as for
   // the sentences aligned one by one.
-  std::vector<std::string> texts(std::begin(kSentences), std::end(kSentences));
-  texts.insert(texts.end(), std::begin(kSentences), std::begin(kSentences) + 4);
-  std::string script;
-  auto s = concatenated(texts, "slt", script);
-  AudioClip clip = test::to_clip(s);
+  const auto& [texts, script, s, clip] = fourteen_sentences();
   ASSERT_GT(clip.duration(), engine().config().max_utterance_s);
   AlignReport rep;
   auto a = engine().align_transcript(clip, script, &rep);
@@ -379,11 +394,7 @@ TEST(Speech, TenMinuteTranscriptKeepsTimingToTheEnd) {
 }
 
 TEST(Speech, LongAudioWithWrongScriptIsAMismatch) {
-  std::vector<std::string> texts(std::begin(kSentences), std::end(kSentences));
-  texts.insert(texts.end(), std::begin(kSentences), std::begin(kSentences) + 4);
-  std::string script;
-  auto s = concatenated(texts, "slt", script);
-  AudioClip clip = test::to_clip(s);
+  const AudioClip& clip = fourteen_sentences().clip;
   AlignReport rep;
   std::string wrong;
   for (int k = 0; k < 14; ++k) wrong += std::string(kSentences[(k + 5) % 10]) + " ";

@@ -51,6 +51,21 @@ TEST(Synth, FliteGivesContiguousCmuPhonesCoveringTheAudio) {
   EXPECT_FALSE(synthesize("hello", "nobody").ok());
 }
 
+// The same text and voice give the same samples whatever was synthesised before (slt's excitation
+// noise comes from rand()).
+TEST(Synth, SameTextSameSpeechAfterOtherSynthesis) {
+  const std::string text = "The birch canoe slid on the smooth planks.";
+  for (const char* voice : {"slt", "kal16"}) {
+    auto a = synthesize(text, voice, 16000);
+    ASSERT_TRUE(a);
+    ASSERT_TRUE(synthesize("Glue the sheet to the dark blue background.", "kal", 8000));
+    ASSERT_TRUE(synthesize("Rice is often served in round bowls.", voice, 16000));
+    auto b = synthesize(text, voice, 16000);
+    ASSERT_TRUE(b);
+    EXPECT_EQ(a->samples, b->samples) << voice;
+  }
+}
+
 TEST(Synth, NoiseHitsTheRequestedSnr) {
   auto clean = synthesize("A cold wind blew across the frozen lake.", "slt").value();
   auto noisy = clean;
