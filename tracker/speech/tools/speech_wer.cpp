@@ -115,13 +115,17 @@ int main(int argc, char** argv) {
     double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     std::printf("stock pocketsphinx_continuous: WER %.1f%% (%zu/%zu), %.1f s wall\n", 100.0 * err / n_ref, err, n_ref, s);
   }
-  std::vector<std::pair<std::string, SpeechConfig>> runs;
+  struct Run {
+    std::string name;
+    SpeechConfig cfg;
+    bool loo;  // with leave-one-out speaker profiles
+  };
+  std::vector<Run> runs;
   for (const auto& [name, cfg] : configs) {
-    runs.emplace_back(name, cfg);
-    if (speaker_loo) runs.emplace_back(name + "+speaker-loo", cfg);
+    runs.push_back({name, cfg, false});
+    if (speaker_loo) runs.push_back({name + "+speaker-loo", cfg, true});
   }
-  for (auto& [name, cfg] : runs) {
-    const bool loo = name.size() > 12 && name.substr(name.size() - 12) == "+speaker-loo";
+  for (auto& [name, cfg, loo] : runs) {
     cfg.threads = 1;
     auto e = SpeechEngine::create(cfg);
     if (!e) {
