@@ -1,15 +1,40 @@
 #!/usr/bin/env bash
 # Installs what is missing, builds with warnings as errors, runs every test; then builds the
-# loader tests under AddressSanitizer + UndefinedBehaviorSanitizer and runs them.
+# loader tests under AddressSanitizer + UndefinedBehaviorSanitizer and runs them. Ends by saying how
+# many tests were skipped and why (only a missing ../shared/data may skip; a missing package fails).
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 jobs="$(nproc)"
 
+if [[ -n "${PERSONA_BLESS:-}" ]]; then
+  echo "persona: PERSONA_BLESS is set; a blessing run passes by construction, so the test script refuses it" \
+       "(bless with ctest as tests/engine/gpu/README.md says)" >&2
+  exit 2
+fi
+
+# The skipped tests of one CTest run and the reason each gave (gtest's message after "Skipped").
+skipped_tests() {
+  awk '/^[0-9]+\/[0-9]+ Test: / { name = $3; reason = "" }
+       /: Skipped$/ { getline reason }
+       /^Skip regular expression found in output/ { print "  " name ": " reason }' \
+    "$1/Testing/Temporary/LastTest.log" 2>/dev/null || true
+}
+
+status=0
 "$root/scripts/setup.sh" "$root/build" -DPERSONA_WERROR=ON
-ctest --test-dir "$root/build" --output-on-failure --parallel "$jobs" --timeout 900
+ctest --test-dir "$root/build" --output-on-failure --parallel "$jobs" --timeout 900 || status=$?
+skips="$(skipped_tests "$root/build")"
 
 echo "persona: sanitizer build (ASan + UBSan) of the tests labelled 'sanitize'"
 cmake -S "$root" -B "$root/build-sanitize" -G Ninja -DCMAKE_BUILD_TYPE=Debug \
   -DPERSONA_WERROR=ON -DPERSONA_SANITIZE=ON -DPERSONA_SANITIZE_ONLY=ON
 cmake --build "$root/build-sanitize" --parallel "$jobs" --target persona_sanitize_tests
-ctest --test-dir "$root/build-sanitize" --output-on-failure --parallel "$jobs" -L sanitize --timeout 900
+ctest --test-dir "$root/build-sanitize" --output-on-failure --parallel "$jobs" -L sanitize --timeout 900 || status=$?
+sanitize_skips="$(skipped_tests "$root/build-sanitize")"
+
+count() { if [[ -z "$1" ]]; then echo 0; else printf '%s\n' "$1" | wc -l; fi; }
+echo "persona: $(count "$skips") tests skipped${skips:+:}"
+[[ -z "$skips" ]] || printf '%s\n' "$skips"
+echo "persona: $(count "$sanitize_skips") sanitizer tests skipped${sanitize_skips:+:}"
+[[ -z "$sanitize_skips" ]] || printf '%s\n' "$sanitize_skips"
+exit "$status"

@@ -13,6 +13,7 @@
 
 #include "persona/core/log.h"
 #include "persona/engine/engine.h"
+#include "memory_traffic.h"
 #include "test_avatars.h"
 
 namespace {
@@ -27,49 +28,6 @@ double median(std::vector<double> v) {
 
 double ms_since(Clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
-}
-
-// memcpy bandwidth in bytes/s, counting the bytes read plus the bytes written.
-double memcpy_bandwidth(int iterations) {
-  const std::size_t bytes = std::size_t{256} << 20;
-  std::vector<char> a(bytes, 1), b(bytes, 2);
-  std::vector<double> t;
-  for (int i = 0; i < iterations; ++i) {
-    const auto t0 = Clock::now();
-    std::memcpy(b.data(), a.data(), bytes);
-    t.push_back(ms_since(t0));
-    a[static_cast<std::size_t>(i)] = b[static_cast<std::size_t>(i) + 1];  // keep the copies observable
-  }
-  return 2.0 * static_cast<double>(bytes) / (median(t) * 1e-3);
-}
-
-// Bytes the deformation pass moves in the engine's layout (engine/gpu/gpu_avatar.h): base position
-// + normal read (2 x 16 B per vertex), position + normal written (32 B), skin data (32 B) when
-// skinned, and for each active target the 64-vertex chunks whose deltas are not all zero (16 B per
-// vertex for positions, 16 B for normals).
-double pass_bytes(const persona::AvatarAsset& asset, const std::vector<int>& active) {
-  auto chunk_bytes = [](const std::vector<glm::vec3>& d) {
-    double bytes = 0.0;
-    for (std::size_t first = 0; first < d.size(); first += 64) {
-      const std::size_t end = std::min(d.size(), first + 64);
-      bool nonzero = false;
-      for (std::size_t v = first; v < end && !nonzero; ++v) nonzero = d[v] != glm::vec3(0.0f);
-      if (nonzero) bytes += 16.0 * static_cast<double>(end - first);
-    }
-    return bytes;
-  };
-  double bytes = 0.0;
-  for (const auto& mesh : asset.meshes)
-    for (const auto& prim : mesh.primitives) {
-      const double n = static_cast<double>(prim.positions.size());
-      bytes += n * 32.0 + n * 32.0;
-      if (!prim.joints.empty()) bytes += n * 32.0;
-      for (int t : active) {
-        const auto& d = prim.targets[static_cast<std::size_t>(t)];
-        bytes += chunk_bytes(d.positions) + chunk_bytes(d.normals);
-      }
-    }
-  return bytes;
 }
 
 }  // namespace
@@ -96,7 +54,7 @@ int main(int argc, char** argv) {
   }
   std::size_t triangles = 0;
   for (const auto& p : asset->meshes[0].primitives) triangles += p.indices.size() / 3;
-  const double bandwidth = memcpy_bandwidth(9);
+  const double bandwidth = test::memcpy_bandwidth(9);
   std::printf("device: %s\n", (*engine)->device_name().c_str());
   std::printf("avatar: %zu vertices, %zu triangles, %zu targets; %d iterations per row (medians)\n",
               asset->vertex_count(), triangles, asset->meshes[0].target_names.size(), iterations);
@@ -144,7 +102,7 @@ int main(int argc, char** argv) {
         }
         compute.push_back(*c);
       }
-      const double bound_ms = pass_bytes(*asset, list) / bandwidth * 1e3;
+      const double bound_ms = test::deform_pass_bytes(*asset, list) / bandwidth * 1e3;
       const double c = median(compute), cmin = *std::min_element(compute.begin(), compute.end());
       std::printf("| %ux%u | %d | %.2f / %.2f | %.1f | %.3f / %.3f | %.2f / %.2f | %.3f | %.2f / %.2f |\n", size.w, size.h,
                   active, median(wall), *std::min_element(wall.begin(), wall.end()), 1000.0 / median(wall), c, cmin,

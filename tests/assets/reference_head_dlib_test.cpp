@@ -1,6 +1,6 @@
 // The judge: dlib's HOG face detector and 68-point predictor (trained on photographs) on engine
 // renders of the reference head. Exactly one face per render; the predicted landmarks lie within a
-// mean of 6% (neutral frontal) or 10% (other views and expressions) of the outer-eye-corner distance
+// measured mean plus a margin (4% neutral frontal, up to 8% for the others) of the outer-eye-corner distance
 // from the head's annotated landmarks projected with the render's own matrices (jaw line through the
 // contour update).
 #include <gtest/gtest.h>
@@ -21,6 +21,7 @@
 #include "persona/engine/engine.h"
 #include "persona/engine/gltf_loader.h"
 #include "persona/engine/retarget.h"
+#include "support/test_env.h"
 
 namespace persona {
 namespace {
@@ -41,14 +42,14 @@ struct Judge {
   LandmarkAnnotation annotation;
   std::unique_ptr<Engine> engine;
   AvatarId id = 0;
-  std::string skip;
+  std::string broken;  // why the judge could not be set up: a broken machine, which fails every test
 };
 
 Judge& judge() {
   static Judge j = [] {
     Judge x;
-    if (!std::filesystem::exists(PERSONA_DLIB_LANDMARK_MODEL)) {
-      x.skip = "dlib landmark model not installed: " + std::string(PERSONA_DLIB_LANDMARK_MODEL);
+    if (auto model = test::installed(PERSONA_DLIB_LANDMARK_MODEL, "libdlib-data"); !model) {
+      x.broken = model.message();
       return x;
     }
     dlib::deserialize(PERSONA_DLIB_LANDMARK_MODEL) >> x.predictor;
@@ -60,7 +61,7 @@ Judge& judge() {
     x.annotation = *an;
     auto e = Engine::create();
     if (!e) {
-      x.skip = "no Vulkan device: " + e.error().describe();
+      x.broken = "no Vulkan device (mesa-vulkan-drivers installs lavapipe): " + e.error().describe();
       return x;
     }
     x.engine = std::move(*e);
@@ -76,7 +77,7 @@ class ReferenceHeadDlib : public testing::TestWithParam<Case> {};
 
 TEST_P(ReferenceHeadDlib, DetectsOneFaceAndLandmarksMatch) {
   Judge& j = judge();
-  if (!j.skip.empty()) GTEST_SKIP() << j.skip;
+  ASSERT_TRUE(j.broken.empty()) << j.broken;
   const Case& c = GetParam();
   AvatarPose pose = AvatarPose::rest(*j.asset);
   NamedWeights named(*j.asset);
@@ -91,7 +92,7 @@ TEST_P(ReferenceHeadDlib, DetectsOneFaceAndLandmarksMatch) {
   auto image = j.engine->render_offscreen(j.id, view);
   ASSERT_TRUE(image.ok()) << image.error().describe();
   EXPECT_EQ(j.engine->validation_counts().total(), 0u) << "Vulkan validation messages (see the log)";
-  const std::string out = testing::TempDir() + "/reference_head_" + c.name + ".png";
+  const std::string out = (test::test_temp_dir() / "reference_head_").string() + c.name + ".png";
   ASSERT_TRUE(write_png(out, *image).ok());
 
   dlib::array2d<dlib::rgb_pixel> img(long(image->height), long(image->width));
@@ -134,7 +135,7 @@ TEST_P(ReferenceHeadDlib, DetectsOneFaceAndLandmarksMatch) {
 // Random identities from the face model's variances (applied to the avatar's skin): still one face.
 TEST(ReferenceHeadDlibIdentity, RandomIdentitiesAreStillFaces) {
   Judge& j = judge();
-  if (!j.skip.empty()) GTEST_SKIP() << j.skip;
+  ASSERT_TRUE(j.broken.empty()) << j.broken;
   auto model = load_face_model(std::string(PERSONA_ASSETS_BUILD_DIR) + "/face_model.bin");
   ASSERT_TRUE(model.ok()) << model.error().describe();
   std::mt19937 rng(7);
@@ -169,12 +170,15 @@ TEST(ReferenceHeadDlibIdentity, RandomIdentitiesAreStillFaces) {
 
 INSTANTIATE_TEST_SUITE_P(
     Views, ReferenceHeadDlib,
-    testing::Values(Case{"neutral", 0, 0, {}, 0.06}, Case{"yaw_m30", -30, 0, {}, 0.10},
-                    Case{"yaw_p30", 30, 0, {}, 0.10}, Case{"pitch_m15", 0, -15, {}, 0.10},
-                    Case{"pitch_p15", 0, 15, {}, 0.10}, Case{"jaw_open_06", 0, 0, {{"jawOpen", 0.6f}}, 0.10},
-                    Case{"smile", 0, 0, {{"mouthSmileLeft", 1.0f}, {"mouthSmileRight", 1.0f}}, 0.10},
-                    Case{"blink", 0, 0, {{"eyeBlinkLeft", 1.0f}, {"eyeBlinkRight", 1.0f}}, 0.10},
-                    Case{"pucker", 0, 0, {{"mouthPucker", 1.0f}}, 0.10}),
+    // Bounds: the measured mean error (lavapipe renders, so the same on every run here) plus ~40%,
+    // for another build of dlib or the driver. Measured: neutral 0.028, yaw -30 0.058, yaw +30
+    // 0.051, pitch -15 0.045, pitch +15 0.042, jaw 0.047, smile 0.032, blink 0.039, pucker 0.031.
+    testing::Values(Case{"neutral", 0, 0, {}, 0.04}, Case{"yaw_m30", -30, 0, {}, 0.08},
+                    Case{"yaw_p30", 30, 0, {}, 0.072}, Case{"pitch_m15", 0, -15, {}, 0.064},
+                    Case{"pitch_p15", 0, 15, {}, 0.06}, Case{"jaw_open_06", 0, 0, {{"jawOpen", 0.6f}}, 0.066},
+                    Case{"smile", 0, 0, {{"mouthSmileLeft", 1.0f}, {"mouthSmileRight", 1.0f}}, 0.045},
+                    Case{"blink", 0, 0, {{"eyeBlinkLeft", 1.0f}, {"eyeBlinkRight", 1.0f}}, 0.055},
+                    Case{"pucker", 0, 0, {{"mouthPucker", 1.0f}}, 0.044}),
     [](const testing::TestParamInfo<Case>& i) { return std::string(i.param.name); });
 
 }  // namespace
@@ -185,10 +189,10 @@ namespace {
 
 // `persona render --landmarks-out` writes the 68 points of the render it makes, in pixels.
 TEST(ReferenceHeadCli, RenderWritesLandmarks) {
-  if (!judge().skip.empty()) GTEST_SKIP() << judge().skip;
-  if (std::string(PERSONA_CLI).empty()) GTEST_SKIP() << "the persona tool is not built";
-  const std::string json = testing::TempDir() + "/reference_head_cli_landmarks.json";
-  const std::string png = testing::TempDir() + "/reference_head_cli.png";
+  ASSERT_TRUE(judge().broken.empty()) << judge().broken;
+  ASSERT_FALSE(std::string(PERSONA_CLI).empty()) << "the persona tool is not built";
+  const std::string json = (test::test_temp_dir() / "reference_head_cli_landmarks.json").string();
+  const std::string png = (test::test_temp_dir() / "reference_head_cli.png").string();
   std::filesystem::remove(json);
   const std::string cmd = std::string("\"") + PERSONA_CLI + "\" --log-level warn render --avatar \"" + kHead +
                           "\" --size 640x480 --out \"" + png + "\" --landmarks-out \"" + json + "\"";

@@ -13,6 +13,7 @@
 #include "persona/core/blendshapes.h"
 #include "persona/engine/gltf_loader.h"
 #include "persona/engine/retarget.h"
+#include "support/test_env.h"
 
 namespace persona {
 namespace {
@@ -305,7 +306,7 @@ TEST(FaceModel, LoaderRejectsBadFiles) {
   EXPECT_EQ(load_face_model("/nonexistent/face_model.bin").error().code, ErrorCode::not_found);
   std::ifstream in(kModel, std::ios::binary);
   std::vector<char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  const std::string tmp = testing::TempDir() + "/face_model_bad.bin";
+  const std::string tmp = (test::test_temp_dir() / "face_model_bad.bin").string();
   auto write = [&](std::size_t n, char first) {
     std::ofstream out(tmp, std::ios::binary);
     std::vector<char> b(bytes.begin(), bytes.begin() + std::ptrdiff_t(n));
@@ -321,7 +322,7 @@ TEST(FaceModel, LoaderRejectsBadFiles) {
   write(10, 'P');
   EXPECT_FALSE(load_face_model(tmp).ok());
   // A save/load round trip keeps everything.
-  const std::string rt = testing::TempDir() + "/face_model_rt.bin";
+  const std::string rt = (test::test_temp_dir() / "face_model_rt.bin").string();
   ASSERT_TRUE(save_face_model(loaded().model, rt).ok());
   auto back = load_face_model(rt);
   ASSERT_TRUE(back.ok());
@@ -341,7 +342,7 @@ TEST(FaceModel, ProjectsLandmarksAndWritesJson) {
   EXPECT_LT(pts[36].x, pts[45].x);  // subject's right is image left
   EXPECT_LT(pts[27].y, pts[8].y);   // nasion above the chin
   EXPECT_NEAR(pts[30].x, 100.0f, 1.0f);
-  const std::string path = testing::TempDir() + "/landmarks.json";
+  const std::string path = (test::test_temp_dir() / "landmarks.json").string();
   ASSERT_TRUE(write_landmarks_json(path, pts).ok());
   std::ifstream f(path);
   auto j = nlohmann::json::parse(f);

@@ -1,5 +1,5 @@
 # persona_test_support: meshes built in code for tests and benchmarks (tests/support/test_avatars.h).
-add_library(persona_test_support STATIC test_avatars.cpp benchmark_avatar.cpp gltf_writer.cpp)
+add_library(persona_test_support STATIC test_avatars.cpp benchmark_avatar.cpp gltf_writer.cpp memory_traffic.cpp)
 add_library(persona::test_support ALIAS persona_test_support)
 target_include_directories(persona_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(persona_test_support PUBLIC persona::asset persona::core glm::glm PRIVATE TinyGLTF::TinyGLTF)

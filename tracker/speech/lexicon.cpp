@@ -65,21 +65,30 @@ Pronunciation Lexicon::pronounce(std::string_view word) const {
   return p;
 }
 
-std::vector<std::string> flite_pronounce(std::string_view word) {
-  // flite's lexicon is global state and not documented as thread-safe.
-  static std::mutex mutex;
+namespace {
+
+// flite's lexicon is global state and not documented as thread-safe: every use holds this lock.
+std::mutex flite_mutex;
+
+cst_lexicon* flite_lexicon() {
   static cst_lexicon* lex = nullptr;
-  std::lock_guard lock(mutex);
   if (!lex) {
     flite_init();
     lex = cmu_lex_init();
   }
+  return lex;
+}
+
+std::string flite_word(std::string_view word) {
   std::string w;
   for (char c : word)
     if (std::isalpha(static_cast<unsigned char>(c)) || c == '\'') w += static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return w;
+}
+
+// flite's phone list (stress digits, "pau") as CMU phones; frees `v`.
+std::vector<std::string> cmu_phones(cst_val* v) {
   std::vector<std::string> phones;
-  if (w.empty() || !lex) return phones;
-  cst_val* v = lex_lookup(lex, w.c_str(), nullptr, nullptr);
   for (const cst_val* p = v; p; p = val_cdr(p)) {
     std::string ph = val_string(val_car(p));
     if (ph.rfind("ax", 0) == 0) ph = "ah";  // flite's schwa
@@ -89,6 +98,24 @@ std::vector<std::string> flite_pronounce(std::string_view word) {
   }
   delete_val(v);
   return phones;
+}
+
+}  // namespace
+
+std::vector<std::string> flite_pronounce(std::string_view word) {
+  std::lock_guard lock(flite_mutex);
+  cst_lexicon* lex = flite_lexicon();
+  const std::string w = flite_word(word);
+  if (w.empty() || !lex) return {};
+  return cmu_phones(lex_lookup(lex, w.c_str(), nullptr, nullptr));
+}
+
+std::vector<std::string> letter_to_sound(std::string_view word) {
+  std::lock_guard lock(flite_mutex);
+  cst_lexicon* lex = flite_lexicon();
+  const std::string w = flite_word(word);
+  if (w.empty() || !lex || !lex->lts_rule_set) return {};
+  return cmu_phones(lts_apply(w.c_str(), "", lex->lts_rule_set));
 }
 
 }  // namespace persona

@@ -23,7 +23,7 @@ void expect_near(glm::vec3 a, glm::vec3 b, float tol, const std::string& what) {
 
 TEST(Animation, SimpleSkinPosedAtTwoTimes) {
   const fs::path p = model("simple_skin/simple_skin.gltf");
-  if (!fs::exists(p)) GTEST_SKIP() << "assimp-testmodels not installed";
+  ASSERT_TRUE(test::installed(p, "assimp-testmodels"));
   auto r = load_gltf(p);
   ASSERT_TRUE(r.ok()) << r.error().describe();
   const AvatarAsset& a = **r;
@@ -51,7 +51,7 @@ TEST(Animation, SimpleSkinPosedAtTwoTimes) {
 
 TEST(Animation, MorphCubeWeightsFollowTheKeys) {
   const fs::path p = model("glTF-Sample-Models/AnimatedMorphCube-glTF/AnimatedMorphCube.gltf");
-  if (!fs::exists(p)) GTEST_SKIP() << "assimp-testmodels not installed";
+  ASSERT_TRUE(test::installed(p, "assimp-testmodels"));
   auto r = load_gltf(p);
   ASSERT_TRUE(r.ok()) << r.error().describe();
   const AvatarAsset& a = **r;

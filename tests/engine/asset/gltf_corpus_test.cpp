@@ -1,118 +1,74 @@
-// The malformed-input corpus of assimp-testmodels: every file either loads into an asset that keeps
-// every invariant of avatar_asset.h, or fails with an Error that names the file and the problem.
+// Every glTF file of assimp-testmodels on the CPU, each against its expected outcome
+// (support/gltf_corpus.h): it loads into an asset that keeps every invariant of avatar_asset.h, or is
+// refused with an Error that names the file and the object at fault.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
+#include <iostream>
 #include <string>
+#include <vector>
 
 #include "persona/engine/gltf_loader.h"
+#include "support/gltf_corpus.h"
+#include "support/test_env.h"
 
-namespace persona {
+namespace persona::test {
 namespace {
 
 namespace fs = std::filesystem;
 
-struct Case {
-  std::string file;        // relative to PERSONA_ASSIMP_MODELS_DIR/glTF2
-  bool must_fail = false;  // the file is broken in a way persona must refuse
-  std::string mentions;    // the error must contain this (when must_fail)
-};
+// The table and the package agree: no file without an outcome, no outcome without its file.
+TEST(Corpus, EveryPackagedFileHasAnOutcome) {
+  ASSERT_TRUE(installed(corpus_dir(), "assimp-testmodels"));
+  const auto on_disk = corpus_files_on_disk();
+  std::vector<std::string> listed;
+  for (const auto& c : corpus_cases()) listed.push_back(c.file);
+  std::sort(listed.begin(), listed.end());
+  EXPECT_EQ(on_disk, listed) << "the package's glTF files changed: give each new file its outcome in support/gltf_corpus.h";
+}
 
-const Case kCases[] = {
-    {"IncorrectVertexArrays/Cube.gltf", false, ""},
-    {"IndexOutOfRange/IndexOutOfRange.gltf", true, "indices"},
-    {"IndexOutOfRange/AllIndicesOutOfRange.gltf", true, "indices"},
-    {"MissingBin/BoxTextured.gltf", true, ".bin"},
-    {"RecursiveNodes/RecursiveNodes.gltf", true, "cycle"},
-    {"SchemaFailures/sceneWrongType.gltf", false, ""},
-    {"TestNoRootNode/NoScene.gltf", false, ""},
-    {"TestNoRootNode/SceneWithoutNodes.gltf", false, ""},
-    // tinygltf replaces wrongly typed members by their defaults; the files then load sanely
-    // (badArray's mesh loses its primitives, with a warning).
-    {"wrongTypes/badArray.gltf", false, ""},
-    {"wrongTypes/badExtension.gltf", false, ""},
-    {"wrongTypes/badNumber.gltf", false, ""},
-    {"wrongTypes/badObject.gltf", false, ""},
-    {"wrongTypes/badString.gltf", false, ""},
-    {"wrongTypes/badUint.gltf", false, ""},
-    {"BoxWithInfinites-glTF-Binary/BoxWithInfinites.glb", true, "not finite"},
-    {"BoxBadNormals-glTF-Binary/BoxBadNormals.glb", false, ""},
-};
+// True when the default scene holds no vertex (what add_avatar refuses).
+bool scene_has_no_vertices(const AvatarAsset& asset) {
+  for (const MeshInstance& inst : mesh_instances(asset))
+    for (const Primitive& prim : asset.meshes[static_cast<std::size_t>(inst.mesh)].primitives)
+      if (!prim.positions.empty()) return false;
+  return true;
+}
 
-fs::path glTF2() { return fs::path(PERSONA_ASSIMP_MODELS_DIR) / "glTF2"; }
+class Corpus : public ::testing::TestWithParam<CorpusCase> {};
 
-class Corpus : public ::testing::TestWithParam<Case> {};
-
-TEST_P(Corpus, LoadsSanelyOrFailsClearly) {
-  const Case& c = GetParam();
-  const fs::path path = glTF2() / c.file;
-  if (!fs::exists(path)) GTEST_SKIP() << "assimp-testmodels not installed: " << path;
+TEST_P(Corpus, HasItsExpectedOutcome) {
+  const CorpusCase& c = GetParam();
+  const fs::path path = corpus_dir() / c.file;
+  ASSERT_TRUE(installed(path, "assimp-testmodels"));
   auto r = load_gltf(path);
-  if (r.ok()) {
-    EXPECT_FALSE(c.must_fail) << c.file << " loaded but must fail";
-    const AvatarAsset& a = **r;
-    auto inv = check_invariants(a);
-    EXPECT_TRUE(inv.ok()) << inv.error().describe();
-    EXPECT_EQ(a.source, path.string());
-    for (const auto& w : a.warnings) std::cout << "  warning: " << w << "\n";
-  } else {
+  if (c.outcome == CorpusOutcome::refused) {
+    ASSERT_FALSE(r.ok()) << c.file << " loaded but must be refused";
     const std::string msg = r.error().describe();
     std::cout << "  error: " << msg << "\n";
-    EXPECT_NE(msg.find(path.filename().string()), std::string::npos) << "error does not name the file: " << msg;
     EXPECT_NE(r.error().code, ErrorCode::internal) << msg;
-    if (!c.mentions.empty()) {
-      EXPECT_NE(msg.find(c.mentions), std::string::npos) << msg;
-    }
+    EXPECT_NE(msg.find(path.filename().string()), std::string::npos) << "the error does not name the file: " << msg;
+    EXPECT_NE(msg.find(c.mentions), std::string::npos) << "the error does not name '" << c.mentions << "': " << msg;
+    return;
   }
+  ASSERT_TRUE(r.ok()) << c.file << " must load: " << r.error().describe();
+  const AvatarAsset& a = **r;
+  for (const auto& w : a.warnings) std::cout << "  warning: " << w << "\n";
+  auto inv = check_invariants(a);
+  EXPECT_TRUE(inv.ok()) << inv.error().describe();
+  EXPECT_EQ(a.source, path.string());
+  EXPECT_EQ(scene_has_no_vertices(a), c.outcome == CorpusOutcome::engine_refuses)
+      << (c.outcome == CorpusOutcome::engine_refuses ? "expected an empty scene" : "expected vertices to draw");
 }
 
-// Every .gltf/.glb of the corpus folders has a case above (a new file in the package is not silently skipped).
-TEST(Corpus, CoversEveryFile) {
-  if (!fs::exists(glTF2())) GTEST_SKIP() << "assimp-testmodels not installed";
-  for (const char* dir : {"IncorrectVertexArrays", "IndexOutOfRange", "MissingBin", "RecursiveNodes", "SchemaFailures",
-                          "TestNoRootNode", "wrongTypes", "BoxWithInfinites-glTF-Binary", "BoxBadNormals-glTF-Binary"}) {
-    for (const auto& e : fs::directory_iterator(glTF2() / dir)) {
-      const auto ext = e.path().extension();
-      if (ext != ".gltf" && ext != ".glb") continue;
-      const std::string rel = std::string(dir) + "/" + e.path().filename().string();
-      bool found = false;
-      for (const auto& c : kCases) found = found || c.file == rel;
-      EXPECT_TRUE(found) << rel;
-    }
-  }
-}
-
-// Every glTF file the package ships (samples, generator cases, oddities): no crash, no internal
-// error, and a loaded asset keeps the invariants.
-TEST(Corpus, EveryPackagedFileLoadsOrFailsCleanly) {
-  if (!fs::exists(glTF2())) GTEST_SKIP() << "assimp-testmodels not installed";
-  int loaded = 0, failed = 0;
-  for (const auto& e : fs::recursive_directory_iterator(glTF2())) {
-    const auto ext = e.path().extension();
-    if (ext != ".gltf" && ext != ".glb") continue;
-    auto r = load_gltf(e.path());
-    if (r.ok()) {
-      ++loaded;
-      auto inv = check_invariants(**r);
-      EXPECT_TRUE(inv.ok()) << e.path() << ": " << inv.error().describe();
-    } else {
-      ++failed;
-      std::cout << "  error: " << r.error().describe() << "\n";
-      EXPECT_NE(r.error().code, ErrorCode::internal) << r.error().describe();
-      EXPECT_NE(r.error().describe().find(e.path().filename().string()), std::string::npos) << r.error().describe();
-    }
-  }
-  std::cout << "  " << loaded << " loaded, " << failed << " refused\n";
-  EXPECT_GT(loaded, 20);
-}
-
-std::string case_name(const ::testing::TestParamInfo<Case>& info) {
+std::string case_name(const ::testing::TestParamInfo<CorpusCase>& info) {
   std::string n;
   for (char ch : info.param.file) n += std::isalnum(static_cast<unsigned char>(ch)) ? ch : '_';
   return n;
 }
 
-INSTANTIATE_TEST_SUITE_P(Assimp, Corpus, ::testing::ValuesIn(kCases), case_name);
+INSTANTIATE_TEST_SUITE_P(Assimp, Corpus, ::testing::ValuesIn(corpus_cases()), case_name);
 
 }  // namespace
-}  // namespace persona
+}  // namespace persona::test

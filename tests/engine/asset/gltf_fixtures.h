@@ -10,19 +10,15 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "support/test_env.h"
+
 namespace persona::fixtures {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-// A fresh folder per test under the gtest temp dir.
-inline fs::path temp_dir() {
-  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-  fs::path d = fs::path(::testing::TempDir()) / "persona_asset" / (std::string(info->test_suite_name()) + "." + info->name());
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
+// The test's own folder (removed when the test ends; support/test_env.h).
+inline fs::path temp_dir() { return test::test_temp_dir(); }
 
 inline void write_file(const fs::path& p, const void* data, std::size_t n) {
   std::ofstream f(p, std::ios::binary);

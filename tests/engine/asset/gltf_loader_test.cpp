@@ -3,12 +3,15 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
+#include <regex>
 
 #include <glm/gtc/matrix_transform.hpp>
 
 #include "gltf_fixtures.h"
 #include "persona/engine/gltf_loader.h"
 #include "support/test_avatars.h"
+#include "support/test_env.h"
 
 namespace persona {
 namespace {
@@ -19,8 +22,8 @@ using fixtures::json;
 
 fs::path model(const std::string& rel) { return fs::path(PERSONA_ASSIMP_MODELS_DIR) / "glTF2" / rel; }
 
-#define REQUIRE_FILE(p) \
-  if (!fs::exists(p)) GTEST_SKIP() << "assimp-testmodels not installed: " << (p)
+// Khronos samples from assimp-testmodels: a missing one is a broken set-up (support/test_env.h).
+#define REQUIRE_FILE(p) ASSERT_TRUE(test::installed((p), "assimp-testmodels"))
 
 std::shared_ptr<AvatarAsset> must_load(const fs::path& p) {
   auto r = load_gltf(p);
@@ -243,7 +246,7 @@ TEST(GltfLoader, CorruptedGlbNeverCrashes) {
   auto glb = test::to_glb(test::make_test_avatar({.grid = 3, .skinned = true}));
   ASSERT_TRUE(glb.ok());
   std::uint32_t state = 12345;
-  int loaded = 0, failed = 0;
+  int loaded = 0, failed = 0, validated = 0;
   for (int iter = 0; iter < 300; ++iter) {
     std::vector<std::uint8_t> bytes = *glb;
     for (int k = 0; k < 1 + iter % 4; ++k) {
@@ -257,9 +260,20 @@ TEST(GltfLoader, CorruptedGlbNeverCrashes) {
     } else {
       ++failed;
       EXPECT_FALSE(r.error().message.empty());
+      EXPECT_NE(r.error().code, ErrorCode::internal) << r.error().describe();
+      // persona's own checks name the object by its glTF path ("meshes[0].primitives[1]", "accessor 3");
+      // the JSON parser's and tinygltf's messages do not.
+      if (std::regex_search(r.error().message, std::regex(R"((meshes|nodes|skins|accessors|bufferViews)\[[0-9]+\]|accessor [0-9]+ index|mesh [0-9]+ out of range)")))
+        ++validated;
     }
   }
-  EXPECT_EQ(loaded + failed, 300);
+  std::printf("%d of 300 corrupted files loaded, %d refused, %d of them by persona's validation\n", loaded, failed,
+              validated);
+  // Measured (fixed seed): 64 loaded, 236 refused, 7 by persona's validation. A loader that refused
+  // everything at the header, or whose checks stopped firing, fails here.
+  EXPECT_GE(loaded, 20);
+  EXPECT_GE(failed, 150);
+  EXPECT_GE(validated, 4);
 }
 
 // Changing numbers in the JSON (indices, counts, offsets, strides, component types) must give
@@ -430,6 +444,7 @@ TEST(GltfLoader, NonIndexedWithoutNormalsGetsGeneratedOnes) {
   ASSERT_TRUE(a);
   const Primitive& prim = a->meshes[0].primitives[0];
   EXPECT_EQ(prim.indices, (std::vector<std::uint32_t>{0, 1, 2}));
+  ASSERT_EQ(prim.normals.size(), 3u);  // generated, one per vertex
   for (const auto& n : prim.normals) EXPECT_EQ(n, glm::vec3(0, 0, 1));
   EXPECT_EQ(a->meshes[0].target_names.size(), 0u);
 }

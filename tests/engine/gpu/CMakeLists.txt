@@ -5,6 +5,7 @@ set(_gpu_test_defs
 
 persona_add_test(engine_gpu_tests
   SOURCES engine_test.cpp deform_test.cpp image_test.cpp host_device_test.cpp image_compare.cpp corpus_render_test.cpp
+    speed_test.cpp
   LIBS persona::engine persona::test_support PkgConfig::STB
   LABELS vulkan)
 if(TARGET engine_gpu_tests)
@@ -22,13 +23,12 @@ persona_add_test(engine_gpu_missing_device_tests
 if(TARGET persona)
   target_compile_definitions(engine_gpu_tests PRIVATE PERSONA_CLI_PATH="$<TARGET_FILE:persona>")  # corpus_render_test
   set(_cli_dir ${CMAKE_CURRENT_BINARY_DIR}/cli-output)
+  # The PNG of an earlier run is removed first, so only this run's image can pass; it must be a PNG of
+  # the asked size (ffprobe reads its header).
   add_test(NAME cli_render_writes_png
-    COMMAND ${CMAKE_COMMAND} -E env VK_ICD_FILENAMES=${PERSONA_LAVAPIPE_ICD}
-            $<TARGET_FILE:persona> render --avatar ${PERSONA_ASSIMP_MODELS_DIR}/glTF2/glTF-Sample-Models/AnimatedMorphCube-glTF/AnimatedMorphCube.gltf
-            --size 96x64 --yaw 30 --weights target0=0.5,nosuchtarget=1
-            --out ${_cli_dir}/render.png)
-  add_test(NAME cli_render_png_exists COMMAND ${CMAKE_COMMAND} -E md5sum ${_cli_dir}/render.png)
-  set_tests_properties(cli_render_png_exists PROPERTIES DEPENDS cli_render_writes_png LABELS vulkan)
+    COMMAND sh -c "rm -f '${_cli_dir}/render.png' && $<TARGET_FILE:persona> render --avatar '${PERSONA_ASSIMP_MODELS_DIR}/glTF2/glTF-Sample-Models/AnimatedMorphCube-glTF/AnimatedMorphCube.gltf' --size 96x64 --yaw 30 --weights target0=0.5,nosuchtarget=1 --out '${_cli_dir}/render.png' && test \"$(ffprobe -v error -show_entries stream=codec_name,width,height -of csv=p=0 '${_cli_dir}/render.png')\" = 'png,96,64'")
+  set_tests_properties(cli_render_writes_png PROPERTIES
+    ENVIRONMENT "VK_ICD_FILENAMES=${PERSONA_LAVAPIPE_ICD}" ENVIRONMENT_MODIFICATION "PERSONA_VALIDATION=set:1")
   # A missing avatar is exit code 3 (command.h), not just any failure (a crash would also be non-zero).
   add_test(NAME cli_render_missing_avatar_fails
     COMMAND sh -c "$<TARGET_FILE:persona> render --avatar '${_cli_dir}/does-not-exist.glb' --out '${_cli_dir}/x.png'; test $? -eq 3")

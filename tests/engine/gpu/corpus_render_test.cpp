@@ -1,6 +1,7 @@
-// The malformed-input corpus of assimp-testmodels, end to end on a device: every file either
-// renders sanely (validation clean, the image shows what the asset holds) or is refused with an
-// Error that names the file; the CLI on the same file exits 0, 1 or 3 and prints the error.
+// Every glTF file of assimp-testmodels end to end on a device, each against its expected outcome
+// (support/gltf_corpus.h, the table the CPU test checks too): it renders sanely (validation clean,
+// the image shows what the asset holds) or is refused with an Error that names the file and the
+// object; the CLI on the same file exits 0, 1 or 3 and prints the error.
 #include <sys/wait.h>
 
 #include <algorithm>
@@ -16,31 +17,13 @@
 
 #include "device_test.h"
 #include "persona/engine/gltf_loader.h"
+#include "support/gltf_corpus.h"
+#include "support/test_env.h"
 
 namespace persona::test {
 namespace {
 
 namespace fs = std::filesystem;
-
-const char* const kFolders[] = {"IncorrectVertexArrays", "IndexOutOfRange", "MissingBin",
-                                "RecursiveNodes", "SchemaFailures", "TestNoRootNode",
-                                "wrongTypes", "BoxWithInfinites-glTF-Binary", "BoxBadNormals-glTF-Binary"};
-
-fs::path glTF2() { return fs::path(PERSONA_ASSIMP_MODELS_DIR) / "glTF2"; }
-
-// "folder/file.gltf" for every .gltf/.glb in the corpus folders, sorted.
-std::vector<std::string> corpus_files() {
-  std::vector<std::string> out;
-  for (const char* dir : kFolders) {
-    std::error_code ec;
-    for (const auto& e : fs::directory_iterator(glTF2() / dir, ec)) {
-      const auto ext = e.path().extension();
-      if (ext == ".gltf" || ext == ".glb") out.push_back(std::string(dir) + "/" + e.path().filename().string());
-    }
-  }
-  std::sort(out.begin(), out.end());
-  return out;
-}
 
 // Magenta: exactly (255, 0, 255) in sRGB, and no shaded surface of the corpus comes out that colour.
 constexpr glm::vec4 kClear{1.0f, 0.0f, 1.0f, 1.0f};
@@ -142,18 +125,13 @@ std::string safe_name(const std::string& rel) {
   return n;
 }
 
-// The package must be there: a missing or emptied corpus fails here instead of testing nothing.
-TEST(CorpusRenderFiles, CorpusFoldersHoldFiles) {
-  const auto files = corpus_files();
-  EXPECT_GT(files.size(), 0u) << "no .gltf/.glb under " << glTF2() << " (install assimp-testmodels)";
-  EXPECT_EQ(files.size(), 16u) << "the package's corpus changed: review the cases";
-}
-
-class CorpusRender : public DeviceTest, public ::testing::WithParamInterface<std::string> {};
+class CorpusRender : public DeviceTest, public ::testing::WithParamInterface<CorpusCase> {};
 
 TEST_P(CorpusRender, RendersSanelyOrFailsClearly) {
-  const fs::path path = glTF2() / GetParam();
+  const CorpusCase& c = GetParam();
+  const fs::path path = corpus_dir() / c.file;
   const std::string file = path.filename().string();
+  ASSERT_TRUE(installed(path, "assimp-testmodels"));
 
   // In process: load, add, render a few views; or a clear refusal at a documented point.
   enum class Outcome { rendered, load_refused, add_refused } outcome = Outcome::rendered;
@@ -210,15 +188,22 @@ TEST_P(CorpusRender, RendersSanelyOrFailsClearly) {
         if (HasFailure()) {
           std::error_code ec;
           fs::create_directories(fs::path(PERSONA_TEST_OUTPUT_DIR) / "corpus", ec);
-          (void)write_png(std::string(PERSONA_TEST_OUTPUT_DIR) + "/corpus/" + safe_name(GetParam()) + ".png", *img);
+          (void)write_png(std::string(PERSONA_TEST_OUTPUT_DIR) + "/corpus/" + safe_name(c.file) + ".png", *img);
         }
       }
       EXPECT_EQ(engine->validation_counts().total(), 0u);
     }
   }
+  // The outcome the table gives the file (support/gltf_corpus.h), as on the CPU.
+  const Outcome expected = c.outcome == CorpusOutcome::loads            ? Outcome::rendered
+                           : c.outcome == CorpusOutcome::engine_refuses ? Outcome::add_refused
+                                                                        : Outcome::load_refused;
+  EXPECT_EQ(static_cast<int>(outcome), static_cast<int>(expected))
+      << "0 rendered, 1 refused by the loader, 2 refused by the engine: " << refusal.describe();
   if (outcome != Outcome::rendered) {
     const std::string msg = refusal.describe();
     std::cout << "  refused: " << msg << "\n";
+    EXPECT_NE(msg.find(c.mentions), std::string::npos) << "the error does not name '" << c.mentions << "': " << msg;
     EXPECT_FALSE(refusal.message.empty());
     EXPECT_NE(refusal.code, ErrorCode::internal) << msg;
     EXPECT_NE(msg.find(file), std::string::npos) << "the error does not name the file: " << msg;
@@ -228,7 +213,7 @@ TEST_P(CorpusRender, RendersSanelyOrFailsClearly) {
   // outcome above, and a failure prints the error.
 #ifdef PERSONA_CLI_PATH
   ASSERT_TRUE(fs::exists(PERSONA_CLI_PATH)) << PERSONA_CLI_PATH << " is missing: build the persona target";
-  const fs::path out = fs::path(PERSONA_TEST_OUTPUT_DIR) / "corpus-cli" / (safe_name(GetParam()) + ".png");
+  const fs::path out = fs::path(PERSONA_TEST_OUTPUT_DIR) / "corpus-cli" / (safe_name(c.file) + ".png");
   std::error_code ec;
   fs::create_directories(out.parent_path(), ec);
   fs::remove(out, ec);
@@ -258,8 +243,8 @@ TEST_P(CorpusRender, RendersSanelyOrFailsClearly) {
 #endif
 }
 
-INSTANTIATE_TEST_SUITE_P(Assimp, CorpusRender, ::testing::ValuesIn(corpus_files()),
-                         [](const ::testing::TestParamInfo<std::string>& p) { return safe_name(p.param); });
+INSTANTIATE_TEST_SUITE_P(Assimp, CorpusRender, ::testing::ValuesIn(corpus_cases()),
+                         [](const ::testing::TestParamInfo<CorpusCase>& p) { return safe_name(p.param.file); });
 
 }  // namespace
 }  // namespace persona::test

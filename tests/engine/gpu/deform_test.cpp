@@ -11,6 +11,7 @@
 
 #include "device_test.h"
 #include "persona/engine/gltf_loader.h"
+#include "support/test_env.h"
 #include "test_avatars.h"
 
 namespace persona::test {
@@ -97,7 +98,7 @@ TEST_F(DeformTest, SkinnedTestAvatarMatchesCpu) {
 
 TEST_F(DeformTest, PosedSimpleSkinMatchesCpu) {
   const auto path = std::filesystem::path(PERSONA_ASSIMP_MODELS_DIR) / "glTF2/simple_skin/simple_skin.gltf";
-  if (!std::filesystem::exists(path)) GTEST_SKIP() << path << " is missing (assimp-testmodels)";
+  ASSERT_TRUE(installed(path, "assimp-testmodels"));
   auto asset = load_gltf(path);
   ASSERT_TRUE(asset.ok()) << asset.error().describe();
   auto id = engine->add_avatar(*asset);

@@ -232,12 +232,13 @@ TEST_F(EngineTest, ReportsGpuTimings) {
   ASSERT_TRUE(id.ok());
   ASSERT_TRUE(engine->render_offscreen(*id, {}).ok());
   const FrameTimings t = engine->last_timings();
-  EXPECT_GE(t.compute_ms, 0.0);  // lavapipe writes both compute timestamps when its rasteriser runs
+  // Negative means timestamps are unsupported; lavapipe supports them (it writes both compute
+  // timestamps when its rasteriser runs, so the figure itself means little there).
+  EXPECT_GE(t.compute_ms, 0.0);
   EXPECT_GT(t.raster_ms, 0.0);
   auto ms = engine->measure_deform_ms(*id, 5);
   ASSERT_TRUE(ms.ok()) << ms.error().describe();
-  EXPECT_GE(*ms, 0.0);
-  EXPECT_LT(*ms, 1000.0);
+  EXPECT_GT(*ms, 0.0);  // a dispatch takes time; its speed is bounded in speed_test.cpp
   EXPECT_FALSE(engine->measure_deform_ms(*id, 0).ok());
 }
 

@@ -17,6 +17,11 @@ Comparison compare_with_golden(const RenderedImage& image, const std::string& na
   const char* bless = std::getenv("PERSONA_BLESS");
   Comparison c;
   if (bless && std::strcmp(bless, "1") == 0) {
+    // A blessing run passes by construction: never in CI, where it would hide every difference.
+    if (const char* ci = std::getenv("CI"); ci && *ci) {
+      c.message = "PERSONA_BLESS=1 is refused when CI is set: goldens are blessed by hand (tests/engine/gpu/README.md)";
+      return c;
+    }
     Result<void> w = write_png(golden.string(), image);
     c.pass = w.ok();
     c.message = w.ok() ? "blessed " + golden.string() : w.error().describe();

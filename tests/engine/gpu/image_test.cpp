@@ -7,6 +7,7 @@
 #include "device_test.h"
 #include "image_compare.h"
 #include "persona/engine/gltf_loader.h"
+#include "support/test_env.h"
 #include "test_avatars.h"
 
 namespace persona::test {
@@ -16,7 +17,7 @@ using ImageTest = DeviceTest;
 
 std::shared_ptr<AvatarAsset> load_model(const char* relative) {
   const auto path = std::filesystem::path(PERSONA_ASSIMP_MODELS_DIR) / relative;
-  if (!std::filesystem::exists(path)) return nullptr;
+  EXPECT_TRUE(installed(path, "assimp-testmodels"));
   auto a = load_gltf(path);
   EXPECT_TRUE(a.ok()) << a.error().describe();
   return a.ok() ? *a : nullptr;
@@ -32,7 +33,7 @@ void expect_golden(Engine& engine, AvatarId id, const RenderView& view, const st
 
 TEST_F(ImageTest, AnimatedMorphCubeAtSeveralWeights) {
   auto asset = load_model("glTF2/glTF-Sample-Models/AnimatedMorphCube-glTF/AnimatedMorphCube.gltf");
-  if (!asset) GTEST_SKIP() << "AnimatedMorphCube is missing (assimp-testmodels)";
+  ASSERT_TRUE(asset);
   auto id = engine->add_avatar(asset);
   ASSERT_TRUE(id.ok()) << id.error().describe();
   ASSERT_EQ(asset->meshes[0].target_names.size(), 2u);
@@ -49,7 +50,7 @@ TEST_F(ImageTest, AnimatedMorphCubeAtSeveralWeights) {
 
 TEST_F(ImageTest, SimpleSkinAtTwoPoses) {
   auto asset = load_model("glTF2/simple_skin/simple_skin.gltf");
-  if (!asset) GTEST_SKIP() << "simple_skin is missing (assimp-testmodels)";
+  ASSERT_TRUE(asset);
   ASSERT_FALSE(asset->animations.empty());
   auto id = engine->add_avatar(asset);
   ASSERT_TRUE(id.ok()) << id.error().describe();
@@ -63,7 +64,7 @@ TEST_F(ImageTest, SimpleSkinAtTwoPoses) {
 // Base-colour texture, sampler and UV orientation (the glTF logo reads the right way round).
 TEST_F(ImageTest, BoxTextured) {
   auto asset = load_model("glTF2/BoxTextured-glTF/BoxTextured.gltf");
-  if (!asset) GTEST_SKIP() << "BoxTextured is missing (assimp-testmodels)";
+  ASSERT_TRUE(asset);
   auto id = engine->add_avatar(asset);
   ASSERT_TRUE(id.ok()) << id.error().describe();
   RenderView v;

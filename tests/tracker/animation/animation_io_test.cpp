@@ -5,12 +5,11 @@
 #include <fstream>
 #include <sstream>
 
-#include <unistd.h>
-
 #include <nlohmann/json.hpp>
 
 #include "persona/tracker/animation.h"
 #include "persona/tracker/animation_io.h"
+#include "support/test_env.h"
 
 using namespace persona;
 using namespace persona::animation;
@@ -68,8 +67,8 @@ TEST(AnimationIo, CsvRoundTripsExactly) {
 
 TEST(AnimationIo, WriteFramesPicksTheFormatByExtension) {
   const auto frames = sample_frames();
-  const auto dir = std::filesystem::temp_directory_path() / ("persona_anim_io_" + std::to_string(::getpid()));
-  std::filesystem::create_directories(dir);
+  const test::TempDir tmp;
+  const auto& dir = tmp.path();
   const std::string j = (dir / "out.json").string(), c = (dir / "out.CSV").string();
   ASSERT_TRUE(write_frames(j, frames, 30).ok());
   ASSERT_TRUE(write_frames(c, frames, 30).ok());
@@ -77,7 +76,6 @@ TEST(AnimationIo, WriteFramesPicksTheFormatByExtension) {
   expect_same(frames, parse_frames_csv(read(c)).value());
   EXPECT_FALSE(write_frames((dir / "out.txt").string(), frames, 30).ok());
   EXPECT_FALSE(write_frames((dir / "no" / "such" / "dir.json").string(), frames, 30).ok());
-  std::filesystem::remove_all(dir);
 }
 
 TEST(AnimationIo, ReadsTheAlignmentJsonOfPersonaAlign) {

@@ -186,6 +186,7 @@ TEST(Animation, MatchesTheClosedFormRecursion) {
   AnimationConfig cfg;
   auto frames = animate(a, bundled(), cfg).value();
   auto co = Coarticulator::create(a).value();
+  ASSERT_GT(frames.size(), 30u);  // 1.08 s at 30 fps
   ChannelVector prev = ChannelVector::Zero();
   for (const auto& f : frames) {
     const ChannelVector b = ((15.0 * phoneme_target(bundled(), co.weights(f.time_s)) + 10.0 * prev) / 25.0)

@@ -2,13 +2,14 @@
 #include <gtest/gtest.h>
 #include <sndfile.h>
 
-#include <chrono>
+#include <cstdio>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <numbers>
 
 #include "persona/tracker/audio.h"
+#include "support/test_env.h"
 
 namespace persona {
 namespace {
@@ -21,11 +22,7 @@ std::string read_bytes(const fs::path& p) {
   return bytes;
 }
 
-fs::path temp_dir() {
-  fs::path d = fs::temp_directory_path() / ("persona_audio_test_" + std::to_string(::getpid()));
-  fs::create_directories(d);
-  return d;
-}
+fs::path temp_dir() { return test::test_temp_dir(); }
 
 // A tone of `freq` Hz at `rate` with `channels` (channel c scaled by 1/(c+1)), written by libsndfile.
 fs::path write_tone(const std::string& name, int format, int rate, int channels, double seconds, double freq = 440.0,
@@ -183,21 +180,37 @@ TEST(Audio, ConvertRejectsBadInput) {
   EXPECT_EQ(ok->samples.size(), 10u);  // 5 frames at 8 kHz -> 10 samples at 16 kHz
 }
 
+// Peak resident memory of this process (VmHWM, kB), and a reset of that peak to the current size.
+long peak_resident_kb() {
+  std::ifstream f("/proc/self/status");
+  for (std::string line; std::getline(f, line);)
+    if (line.rfind("VmHWM:", 0) == 0) return std::stol(line.substr(6));
+  return -1;
+}
+bool reset_peak_resident() { return static_cast<bool>(std::ofstream("/proc/self/clear_refs") << "5"); }
+
 TEST(Audio, TenMinuteFileStreamsWithBoundedMemory) {
-  // 10 minutes of 48 kHz stereo float: 230 MB if read whole as doubles; the loader streams blocks.
+  // 10 minutes of 48 kHz stereo float: 230 MB read whole as float, 460 MB as doubles; the loader
+  // streams blocks, so the peak grows by little more than the 38 MB of 16 kHz mono output.
   const double minutes = 10;
   fs::path p = write_tone("long.wav", SF_FORMAT_WAV | SF_FORMAT_FLOAT, 48000, 2, minutes * 60, 300.0);
-  const auto t0 = std::chrono::steady_clock::now();
+  ASSERT_TRUE(reset_peak_resident()) << "cannot reset the peak resident size (/proc/self/clear_refs)";
+  const long before_kb = peak_resident_kb();
+  ASSERT_GT(before_kb, 0) << "no VmHWM in /proc/self/status";
   auto r = load_audio(p);
-  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const long growth_kb = peak_resident_kb() - before_kb;
   ASSERT_TRUE(r) << r.error().describe();
-  EXPECT_EQ(r->samples.size(), static_cast<std::size_t>(minutes * 60 * kSpeechRate));
+  ASSERT_EQ(r->samples.size(), static_cast<std::size_t>(minutes * 60 * kSpeechRate));
+  const long output_kb = static_cast<long>(r->samples.capacity() * sizeof(float) / 1024);
+  // Measured: growth = the output + ~1 MB (soxr's state, one block). A 16 MB margin is far below
+  // reading the file whole (230 MB) or a doubled output vector (38 MB).
+  std::printf("peak resident growth while loading: %.1f MB for %.1f MB of output\n", growth_kb / 1024.0,
+              output_kb / 1024.0);
+  EXPECT_LE(growth_kb, output_kb + 16 * 1024);
   EXPECT_LE(r->samples.capacity(), r->samples.size() + 2048);  // no slack beyond the output
-  EXPECT_LT(s, 120.0);
   // The tone is intact at the very end (timing kept).
   const std::size_t n = r->samples.size();
   EXPECT_NEAR(frequency(r->samples, n - 32000, n - 1000, kSpeechRate), 300.0, 2.0);
-  fs::remove(p);
 }
 
 AudioClip bursts(const std::vector<std::pair<double, double>>& on, double total, double noise = 0.001) {

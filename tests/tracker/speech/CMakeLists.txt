@@ -8,6 +8,8 @@ persona_add_test(speech_dev_test SOURCES speech_dev_test.cpp LIBS persona::speec
 if(TARGET speech_dev_test)  # not configured in the sanitizer-only build
   target_include_directories(speech_dev_test PRIVATE ${PROJECT_SOURCE_DIR}/tracker/speech/tools)
 endif()
+# A ratio to stock PocketSphinx decoding of the same clip, in the same process: a gross slowdown fails.
+persona_add_test(speech_speed_test SOURCES speed_test.cpp LIBS persona::speech persona_flite_speech persona_pocketsphinx LABELS cpu)
 persona_add_test(speech_long_script_test SOURCES long_script_test.cpp LIBS persona::speech persona::synth LABELS cpu)
 persona_add_test(speech_speaker_test SOURCES speaker_test.cpp LIBS persona::speech persona::synth LABELS cpu)
 persona_add_test(speech_mllr_test SOURCES mllr_test.cpp LIBS persona::speech LABELS cpu SANITIZE)

@@ -88,7 +88,7 @@ TEST(LongScript, PiecesAlignAsExactlyAsShortAudio) {
   std::printf("long script (%.1f s, route %s): PER %.1f%%, %.1f%% of %zu boundaries within 20 ms\n", s.clip.duration(),
               rep.route.c_str(), 100 * sc.per(), 100 * sc.boundary_share(), sc.boundaries);
   // The bounds of the short-audio transcript test (Speech.TranscriptBoundariesOnFliteSpeech).
-  EXPECT_LE(sc.per(), 0.05);
+  EXPECT_LE(sc.per(), 0.02);  // measured 0.8% (2 of 251 phones); a one-word slip adds ~1%
   EXPECT_GE(sc.boundary_share(), 0.80);
   EXPECT_NEAR(a->phones.back().end, s.clip.duration(), 1e-6);
 }

@@ -12,6 +12,7 @@
 
 #include "adaptation.h"
 #include "persona/tracker/speech.h"
+#include "support/test_env.h"
 
 namespace persona {
 namespace {
@@ -101,8 +102,8 @@ TEST(Mllr, ReadsTheInstalledModelAndRejectsBrokenFiles) {
   EXPECT_EQ(g->mean.size(), 42u * 128u * 39u);
   EXPECT_GE(*std::min_element(g->var.begin(), g->var.end()), 1e-4f);
 
-  const fs::path dir = fs::temp_directory_path() / "persona-mllr-test";
-  fs::create_directories(dir);
+  const test::TempDir tmp;
+  const fs::path& dir = tmp.path();
   std::string bytes(fs::file_size(hmm / "means"), '\0');
   std::ifstream(hmm / "means", std::ios::binary).read(bytes.data(), static_cast<std::streamsize>(bytes.size()));
   auto write = [&](const std::string& name, const std::string& content) {
@@ -119,12 +120,11 @@ TEST(Mllr, ReadsTheInstalledModelAndRejectsBrokenFiles) {
     ASSERT_FALSE(r) << bad;
     EXPECT_NE(r.error().describe().find(bad.string()), std::string::npos) << r.error().describe();
   }
-  fs::remove_all(dir);
 }
 
 TEST(Speaker, ProfilesRoundTripThroughFilesAndBadFilesAreErrors) {
-  const fs::path dir = fs::temp_directory_path() / "persona-speaker-io-test";
-  fs::create_directories(dir);
+  const test::TempDir tmp;
+  const fs::path& dir = tmp.path();
   const SpeakerProfile p{"1\n1\n1\n2 \n0.5 \n1 \n", 321, 4};
   ASSERT_TRUE(save_speaker_profile(p, dir / "p.json"));
   auto back = load_speaker_profile(dir / "p.json");
@@ -150,7 +150,6 @@ TEST(Speaker, ProfilesRoundTripThroughFilesAndBadFilesAreErrors) {
   auto missing = load_speaker_profile(dir / "missing.json");
   ASSERT_FALSE(missing);
   EXPECT_EQ(missing.error().code, ErrorCode::not_found);
-  fs::remove_all(dir);
 }
 
 }  // namespace

@@ -85,7 +85,9 @@ TEST(Speaker, ProfileLowersRecognitionErrorsOnItsVoice) {
   const double per_adapted = run(&adapted);
   std::printf("recognition PER on slt: %.1f%% speaker-independent, %.1f%% with a profile from %zu lines (%.0f s)\n",
               100 * per_before, 100 * per_adapted, profile->lines, profile->frames * 0.01);
-  EXPECT_LT(per_adapted, 0.85 * per_before);
+  // Measured 16.9% -> 10.1% (40% fewer errors; seeded flite speech). A profile must still remove a
+  // quarter of them.
+  EXPECT_LT(per_adapted, 0.75 * per_before);
 
   // Back to the speaker-independent model: exactly the first run's words again.
   ASSERT_TRUE(engine->set_speaker(std::nullopt));

@@ -151,15 +151,15 @@ TEST(SpeechDev, TranscriptWordBoundariesAgreeWithReferences) {
   }
   std::printf("real speech, transcript mode: %.1f%% of %zu word boundaries within 50 ms (%.1f%% within 20 ms)\n",
               100.0 * within / total, total, 100.0 * within20 / total);
+  // Measured 91.1% of 180 within 50 ms (77.2% within 20 ms). Bound 6 points below.
   EXPECT_GT(total, 150u);
-  EXPECT_GE(double(within) / total, 0.75);
+  EXPECT_GE(double(within) / total, 0.85);
 }
 
 TEST(SpeechDev, RecognitionBeatsStockPocketsphinx) {
   if (!fs::exists(kDir / "transcripts.tsv")) GTEST_SKIP() << "no " << kDir << " (shared evaluation data)";
-  if (std::system("pocketsphinx_continuous -h >/dev/null 2>&1") == 127) GTEST_SKIP() << "no pocketsphinx_continuous";
   const fs::path model = default_model_dir();
-  std::size_t n_ref = 0, err_ours = 0, err_stock = 0;
+  std::size_t n_ref = 0, err_ours = 0, err_stock = 0, stock_words = 0;
   for (const auto& [id, txt] : transcripts()) {
     const fs::path wav = kDir / "wav16k" / (id + ".wav");
     auto ref = normalize_text(txt);
@@ -171,10 +171,18 @@ TEST(SpeechDev, RecognitionBeatsStockPocketsphinx) {
     std::vector<std::string> hyp;
     for (const auto& w : a->words) hyp.push_back(w.word);
     err_ours += scoring::edit_distance(ref, hyp);
-    err_stock += scoring::edit_distance(ref, normalize_text(stock_pocketsphinx_hypothesis(wav, model)));
+    // The baseline must have run: pocketsphinx is in scripts/packages.txt, so a failure is a broken set-up.
+    auto stock = stock_pocketsphinx_hypothesis(wav, model);
+    ASSERT_TRUE(stock) << stock.error().describe();
+    const auto stock_hyp = normalize_text(*stock);
+    stock_words += stock_hyp.size();
+    err_stock += scoring::edit_distance(ref, stock_hyp);
   }
   std::printf("real speech WER: persona %.1f%% (%zu/%zu), stock pocketsphinx_continuous %.1f%% (%zu/%zu)\n",
               100.0 * err_ours / n_ref, err_ours, n_ref, 100.0 * err_stock / n_ref, err_stock, n_ref);
+  // A baseline that heard (almost) nothing would make every comparison below pass.
+  std::printf("stock pocketsphinx_continuous: %zu words out for %zu reference words\n", stock_words, n_ref);
+  EXPECT_GE(stock_words, n_ref / 2) << "the stock baseline produced too few words to be a baseline";
   EXPECT_LT(err_ours, err_stock);
   // Measured 20% fewer errors (docs/speech.md); the goal, 25%, is not reached yet.
   EXPECT_LE(double(err_ours), 0.85 * double(err_stock));

@@ -84,8 +84,10 @@ TEST(Speech, TranscriptBoundariesWithin20ms) {
   }
   std::printf("transcript: %.1f%% of %zu boundaries within 20 ms, PER %.1f%%\n", 100 * total.share(), total.boundaries,
               100 * total.per());
+  // Measured 83.2% and PER 2.0% (seeded flite speech, so the same on every run here); the margins
+  // are for other builds of the libraries.
   EXPECT_GE(total.share(), 0.80);
-  EXPECT_LE(total.per(), 0.05);
+  EXPECT_LE(total.per(), 0.03);
 }
 
 TEST(Speech, PublicGrammarRouteWhenInternalIsOff) {
@@ -149,7 +151,7 @@ TEST(Speech, PhoneDecodingGivesPhones) {
   EXPECT_TRUE(a->words.empty());
   auto sc = test::score_boundaries(s.phones, a->phones, 0.020);
   std::printf("phones: PER %.3f, %zu/%zu within 20 ms\n", sc.per(), sc.within, sc.boundaries);
-  EXPECT_LT(sc.per(), 0.6);
+  EXPECT_LT(sc.per(), 0.40);  // measured 0.296 on this one sentence
 }
 
 TEST(Speech, RecognitionAndPhoneModesOnFliteSpeech) {
@@ -183,9 +185,11 @@ TEST(Speech, RecognitionAndPhoneModesOnFliteSpeech) {
               100 * rec.per(), 100 * rec.share(), rec.boundaries, rec_cpu / audio);
   std::printf("phones: PER %.1f%%, %.1f%% of %zu boundaries within 20 ms, %.3f x real time (CPU)\n",
               100 * ph.per(), 100 * ph.share(), ph.boundaries, ph_cpu / audio);
-  EXPECT_LT(rec.per(), 0.5);
-  EXPECT_LT(ph.per(), 0.6);
-  EXPECT_LT(rec.per(), ph.per());  // the LM helps
+  // Measured: recognition 39.8%, phones 41.0% (20 sentences, two voices). Each is bounded 5 points
+  // above its figure. Which of the two is lower is not asserted: 1.2 points on 530 phones is within
+  // what one sentence more or less changes.
+  EXPECT_LT(rec.per(), 0.45);
+  EXPECT_LT(ph.per(), 0.46);
 }
 
 TEST(Speech, PartlyWrongScriptStillAligns) {
@@ -505,6 +509,7 @@ TEST(Speech, TenMinutesKeepTimingToTheEnd) {
   ASSERT_NE(first, hyp.end());
   EXPECT_NEAR(first->start, truth[1].start, 0.05);
   auto sc = test::score_boundaries(truth, hyp, 0.020);
+  std::printf("10 min phone decoding, last repetition: %zu/%zu boundaries within 20 ms\n", sc.within, sc.boundaries);
   EXPECT_GE(sc.share(), 0.5);
 }
 

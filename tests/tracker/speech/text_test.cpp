@@ -1,6 +1,14 @@
 // Script normalisation and pronunciation lookup (no decoder).
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cstdio>
+#include <fstream>
+#include <limits>
+#include <map>
+#include <sstream>
+
+#include "persona/core/edit_path.h"
 #include "persona/tracker/speech.h"
 
 namespace persona {
@@ -59,6 +67,50 @@ TEST(Lexicon, CmudictThenLetterToSound) {
   EXPECT_EQ(oov.phones.front(), "Z");
   for (const auto& p : oov.phones) EXPECT_TRUE(phone_index(p).has_value()) << p;
   EXPECT_FALSE(lex->contains("zorblax"));
+}
+
+// Letter-to-sound is what a word outside cmudict gets, so it is judged against cmudict itself: a
+// fixed sample of its words (every 250th plain entry), each pronounced by the rules alone, scored
+// against the nearest of the word's cmudict variants. (Speaking the words with flite would judge the
+// rules by themselves: flite pronounces with the same rules.)
+TEST(Lexicon, LetterToSoundAgreesWithHeldOutCmudictWords) {
+  std::ifstream in(default_model_dir() / "cmudict-en-us.dict");
+  ASSERT_TRUE(in.good()) << "no cmudict in " << default_model_dir() << " (package pocketsphinx-en-us)";
+  std::map<std::string, std::vector<std::vector<std::string>>> variants;
+  std::vector<std::string> sample;
+  std::size_t plain = 0;
+  for (std::string line; std::getline(in, line);) {
+    std::istringstream ls(line);
+    std::string word;
+    ls >> word;
+    const std::string base = word.substr(0, word.find('('));
+    const bool alphabetic = base.size() >= 3 && std::all_of(base.begin(), base.end(), [](char c) { return c >= 'a' && c <= 'z'; });
+    if (!alphabetic) continue;
+    std::vector<std::string> phones;
+    for (std::string p; ls >> p;) phones.push_back(p);
+    variants[base].push_back(phones);
+    if (word == base && plain++ % 250 == 0) sample.push_back(base);
+  }
+  ASSERT_GT(sample.size(), 400u);
+  std::size_t phones = 0, errors = 0, exact = 0;
+  for (const std::string& w : sample) {
+    const auto lts = letter_to_sound(w);
+    std::size_t best = std::numeric_limits<std::size_t>::max(), length = 0;
+    for (const auto& v : variants[w]) {
+      const std::size_t e = edit_distance(v, lts);
+      if (e < best) best = e, length = v.size();
+    }
+    phones += length;
+    errors += best;
+    exact += best == 0 ? 1 : 0;
+  }
+  const double per = double(errors) / double(phones), word_acc = double(exact) / double(sample.size());
+  std::printf("letter-to-sound on %zu held-out cmudict words: PER %.1f%%, %.1f%% of words exact\n", sample.size(),
+              100 * per, 100 * word_acc);
+  // Measured: PER 6.9%, 68.2% of the 469 words exact (flite 2.2's rules; deterministic). The bounds
+  // leave two points for another flite release; a rule set that lost its way fails.
+  EXPECT_LE(per, 0.09);
+  EXPECT_GE(word_acc, 0.66);
 }
 
 TEST(Lexicon, FliteSchwaIsAH) {

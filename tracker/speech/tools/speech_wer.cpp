@@ -107,8 +107,12 @@ int main(int argc, char** argv) {
     std::size_t err = 0;
     auto t0 = std::chrono::steady_clock::now();
     for (std::size_t i = 0; i < items.size(); ++i) {
-      const std::size_t e = scoring::edit_distance(
-          refs[i], normalize_text(stock_pocketsphinx_hypothesis(dir / "wav16k" / (items[i].first + ".wav"), default_model_dir())));
+      auto hyp = stock_pocketsphinx_hypothesis(dir / "wav16k" / (items[i].first + ".wav"), default_model_dir());
+      if (!hyp) {
+        std::cerr << hyp.error().describe() << "\n";
+        return 1;
+      }
+      const std::size_t e = scoring::edit_distance(refs[i], normalize_text(*hyp));
       if (per_file) std::printf("  stock %s %zu/%zu\n", items[i].first.c_str(), e, refs[i].size());
       err += e;
     }

@@ -163,6 +163,9 @@ class Lexicon {
 
 // flite's lexicon + letter-to-sound rules, mapped to CMU phones.
 std::vector<std::string> flite_pronounce(std::string_view word);
+// flite's letter-to-sound rules alone (no lexicon), mapped to CMU phones: what a word that no
+// lexicon knows is given.
+std::vector<std::string> letter_to_sound(std::string_view word);
 
 // The model folder in use (see SpeechConfig::model_dir).
 std::filesystem::path default_model_dir();
