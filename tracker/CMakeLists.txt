@@ -3,7 +3,7 @@
 # tracker/speech:    words and timed phones (PocketSphinx recognition, known-script alignment)
 # tracker/animation: phones -> coarticulated phone vectors -> FACS unit coefficients (matrix M, solver)
 # tracker/synth:     flite speech with exact phone times, and scoring against them (demo, tests, eval)
-# tracker/video:     frames in (video files, image sequences, host buffers)
+# tracker/video:     frames (files, image sequences, host buffers) -> 68 facial landmarks per frame
 foreach(stage audio speech animation synth video)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${stage}/CMakeLists.txt)
     add_subdirectory(${stage})

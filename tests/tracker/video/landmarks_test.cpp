@@ -1,0 +1,340 @@
+// The dlib landmark detector on engine renders of the reference head (lavapipe, validation on): the
+// box mapping the tracker uses, measured; a moving, talking head tracked in every frame, mostly without
+// detection, against the annotated landmarks projected with each render's own matrices; a frame
+// without a face. The dlib model and a Vulkan device are required: their absence fails.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <numbers>
+
+#include <dlib/image_processing.h>
+#include <dlib/image_processing/frontal_face_detector.h>
+#include <glm/gtc/matrix_transform.hpp>
+
+#include "persona/assets/face_model.h"
+#include "persona/assets/rendered_landmarks.h"
+#include "persona/engine/engine.h"
+#include "persona/engine/gltf_loader.h"
+#include "persona/engine/retarget.h"
+#include "persona/tracker/landmarks.h"
+
+namespace persona {
+namespace {
+
+struct Renderer {
+  std::shared_ptr<AvatarAsset> asset;
+  LandmarkAnnotation annotation;
+  std::unique_ptr<Engine> engine;
+  AvatarId id = 0;
+  std::string error;  // why there is no renderer
+};
+
+Renderer& renderer() {
+  static Renderer r = [] {
+    Renderer x;
+    auto without = [&](std::string why) {
+      x.error = std::move(why);
+      return std::move(x);
+    };
+    const std::string head = std::string(PERSONA_ASSETS_BUILD_DIR) + "/reference_head.glb";
+    auto a = load_gltf(head);
+    if (!a) return without(a.error().describe());
+    x.asset = *a;
+    auto an = read_landmark_annotation(head);
+    if (!an) return without(an.error().describe());
+    x.annotation = *an;
+    auto e = Engine::create();
+    if (!e) return without("no Vulkan device: " + e.error().describe());
+    x.engine = std::move(*e);
+    auto id = x.engine->add_avatar(x.asset);
+    if (!id) return without(id.error().describe());
+    x.id = *id;
+    return x;
+  }();
+  return r;
+}
+
+struct Shot {
+  float yaw = 0, pitch = 0;
+  glm::vec2 offset{0.0f};  // camera-space shift of the head (metres, x right, y up)
+  std::map<std::string, float> weights;
+  double time_s = 0;
+};
+
+struct Rendered {
+  VideoFrame frame;
+  std::vector<glm::vec2> truth;  // the annotated landmarks as the image shows them
+  double iod = 0;                // outer eye corners, pixels
+};
+
+// Renders at 640x480 and hands the pixels over as a host RGBA buffer would be.
+Rendered render(const Shot& shot) {
+  Renderer& r = renderer();
+  Rendered out;
+  AvatarPose pose = AvatarPose::rest(*r.asset);
+  NamedWeights named(*r.asset);
+  EXPECT_TRUE(named.set(pose, shot.weights).empty());
+  EXPECT_TRUE(r.engine->set_pose(r.id, pose).ok());
+  RenderView view;
+  view.width = 640;
+  view.height = 480;
+  view.yaw_deg = shot.yaw;
+  view.pitch_deg = shot.pitch;
+  view.clear_color = {0.45f, 0.5f, 0.55f, 1.0f};
+  auto camera = r.engine->camera_for(r.id, view);
+  EXPECT_TRUE(camera.ok());
+  if (!camera.ok()) return out;
+  camera->view = glm::translate(glm::mat4(1.0f), glm::vec3(shot.offset, 0.0f)) * camera->view;
+  view.camera = *camera;
+  auto image = r.engine->render_offscreen(r.id, view);
+  EXPECT_TRUE(image.ok()) << image.error().describe();
+  if (!image.ok()) return out;
+  EXPECT_EQ(r.engine->validation_counts().total(), 0u) << "Vulkan validation messages (see the log)";
+  auto frame = frame_from_host({image->rgba8.data(), image->rgba8.size(), int(image->width), int(image->height), 0,
+                                PixelFormat::rgba8}, shot.time_s);
+  EXPECT_TRUE(frame.ok());
+  if (frame.ok()) out.frame = std::move(*frame);
+  auto truth = rendered_landmarks(r.annotation, *r.asset, pose, image->view, image->projection, int(image->width),
+                                  int(image->height));
+  EXPECT_TRUE(truth.ok());
+  if (truth.ok()) out.truth = *truth;
+  if (out.truth.size() == 68) out.iod = double(glm::length(out.truth[45] - out.truth[36]));
+  return out;
+}
+
+// Mean landmark error as a fraction of the outer-eye-corner distance.
+double mean_error_iod(const Landmarks68& points, const Rendered& r) {
+  double sum = 0;
+  for (std::size_t k = 0; k < 68; ++k) sum += double(glm::length(points[k] - r.truth[k]));
+  return sum / 68.0 / r.iod;
+}
+
+std::unique_ptr<LandmarkDetector> make_detector() {
+  auto d = make_dlib_landmark_detector();
+  EXPECT_TRUE(d.ok()) << d.error().describe();
+  return d.ok() ? std::move(*d) : nullptr;
+}
+
+dlib::array2d<unsigned char> grey_of(const VideoFrame& f) {
+  dlib::array2d<unsigned char> img(f.height, f.width);
+  for (int y = 0; y < f.height; ++y)
+    for (int x = 0; x < f.width; ++x) {
+      const std::uint8_t* p = &f.rgb[(std::size_t(y) * std::size_t(f.width) + std::size_t(x)) * 3];
+      img[y][x] = std::uint8_t((299 * p[0] + 587 * p[1] + 114 * p[2] + 500) / 1000);
+    }
+  return img;
+}
+
+// The tracker's box mapping (detector_box_mapping) against what the HOG detector does on renders: for
+// each view and expression, the detector's box is compared with the bounds of the landmarks the
+// predictor finds from it. Measured over these 15 renders: see the printout (the figures in
+// detector_box_mapping and the README come from it). Bounds: the constants within 0.02 face widths
+// (offsets) and 3% (scale) of the measured means.
+TEST(LandmarkBoxMapping, MatchesTheDetectorsBoxes) {
+  ASSERT_TRUE(renderer().error.empty()) << renderer().error;
+  ASSERT_TRUE(std::filesystem::exists(PERSONA_DLIB_LANDMARK_MODEL))
+      << "the dlib landmark model is missing: " << PERSONA_DLIB_LANDMARK_MODEL;
+  dlib::frontal_face_detector detector = dlib::get_frontal_face_detector();
+  dlib::shape_predictor predictor;
+  dlib::deserialize(PERSONA_DLIB_LANDMARK_MODEL) >> predictor;
+  std::vector<Shot> shots;
+  for (float yaw : {-30.0f, -15.0f, 0.0f, 15.0f, 30.0f}) shots.push_back({yaw, 0, {}, {}, 0});
+  for (float pitch : {-15.0f, 15.0f}) shots.push_back({0, pitch, {}, {}, 0});
+  shots.push_back({0, 0, {0.03f, 0.02f}, {}, 0});
+  shots.push_back({0, 0, {}, {{"jawOpen", 0.6f}}, 0});
+  shots.push_back({0, 0, {}, {{"mouthSmileLeft", 1.0f}, {"mouthSmileRight", 1.0f}}, 0});
+  shots.push_back({0, 0, {}, {{"eyeBlinkLeft", 1.0f}, {"eyeBlinkRight", 1.0f}}, 0});
+  shots.push_back({0, 0, {}, {{"mouthPucker", 1.0f}}, 0});
+  shots.push_back({20, 10, {}, {{"jawOpen", 0.3f}}, 0});
+  shots.push_back({-20, -10, {}, {{"browInnerUp", 1.0f}}, 0});
+  shots.push_back({10, -5, {-0.02f, 0.0f}, {{"mouthFunnel", 0.8f}}, 0});
+  double sum[3] = {0, 0, 0}, sq[3] = {0, 0, 0};
+  for (const Shot& s : shots) {
+    const Rendered r = render(s);
+    ASSERT_FALSE(r.frame.empty());
+    const auto img = grey_of(r.frame);
+    const std::vector<dlib::rectangle> faces = detector(img);
+    ASSERT_EQ(faces.size(), 1u) << "yaw " << s.yaw << " pitch " << s.pitch;
+    const dlib::full_object_detection shape = predictor(img, faces[0]);
+    Landmarks68 points{};
+    for (unsigned k = 0; k < 68; ++k)
+      points[k] = {float(shape.part(k).x()) + 0.5f, float(shape.part(k).y()) + 0.5f};
+    const FaceBox b = landmark_bounds(points);
+    const FaceBox hog{float(faces[0].left()), float(faces[0].top()), float(faces[0].width()), float(faces[0].height())};
+    const glm::vec2 c = landmark_centre(points);
+    const double m[3] = {double((hog.centre().x - c.x) / b.width), double((hog.centre().y - c.y) / b.width),
+                         double(hog.width / b.width)};
+    for (int i = 0; i < 3; ++i) sum[i] += m[i], sq[i] += m[i] * m[i];
+    std::printf("yaw %5.1f pitch %5.1f: dx %.4f, dy %.4f, scale %.4f\n", double(s.yaw), double(s.pitch), m[0], m[1], m[2]);
+  }
+  const double n = double(shots.size());
+  double mean[3], sd[3];
+  for (int i = 0; i < 3; ++i) {
+    mean[i] = sum[i] / n;
+    sd[i] = std::sqrt(std::max(0.0, sq[i] / n - mean[i] * mean[i]));
+  }
+  const BoxMapping used = detector_box_mapping();
+  std::printf("HOG box from the landmarks over %zu renders: dx %.4f (sd %.4f), dy %.4f (sd %.4f), scale %.4f "
+              "(sd %.4f) face widths; the tracker uses dx %.4f, dy %.4f, scale %.4f\n", shots.size(), mean[0], sd[0],
+              mean[1], sd[1], mean[2], sd[2], double(used.dx), double(used.dy), double(used.scale));
+  EXPECT_NEAR(used.dx, mean[0], 0.02);
+  EXPECT_NEAR(used.dy, mean[1], 0.02);
+  EXPECT_NEAR(used.scale, mean[2], 0.03 * mean[2]);
+}
+
+// A head turning (yaw +-25, pitch +-10), moving sideways and talking (jaw, smile, blink) over 40 frames
+// at 25 fps: a face in every frame, found once and tracked after; the landmarks as close to the truth
+// as detecting in every frame gets. Measured: 1 acquisition, 39 tracked frames; mean error 0.050 of the
+// eye-corner distance (detection in every frame: see the printout), worst frame 0.079. Bounds: every
+// frame has a face, at most 3 acquisitions, mean at most 0.065 and within 1.25 times the per-frame
+// detection's, worst at most 0.10 (the single-render judge allows 0.06 frontal, 0.10 elsewhere).
+TEST(DlibLandmarks, TracksAMovingTalkingHead) {
+  ASSERT_TRUE(renderer().error.empty()) << renderer().error;
+  auto detector = make_detector();
+  auto every_frame = make_detector();  // reset before each frame: detection only, for comparison
+  ASSERT_TRUE(detector && every_frame);
+  const int frames = 40;
+  int acquired = 0, tracked = 0;
+  double sum = 0, worst = 0, min_conf = 1, sum_detected = 0;
+  std::vector<double> tracked_ms, detected_ms;
+  const double two_pi = 2.0 * std::numbers::pi;
+  for (int i = 0; i < frames; ++i) {
+    Shot s;
+    s.time_s = i / 25.0;
+    s.yaw = float(25.0 * std::sin(two_pi * i / 40.0));
+    s.pitch = float(10.0 * std::sin(two_pi * i / 27.0));
+    s.offset = {float(0.02 * std::sin(two_pi * i / 33.0)), float(0.01 * std::cos(two_pi * i / 21.0))};
+    const float smile = float(0.25 * (1.0 - std::cos(two_pi * i / 16.0)));
+    s.weights = {{"jawOpen", float(0.25 * (1.0 - std::cos(two_pi * i / 10.0)))},
+                 {"mouthSmileLeft", smile},
+                 {"mouthSmileRight", smile},
+                 {"eyeBlinkLeft", i % 13 == 6 ? 1.0f : 0.0f},
+                 {"eyeBlinkRight", i % 13 == 6 ? 1.0f : 0.0f}};
+    const Rendered r = render(s);
+    ASSERT_FALSE(r.frame.empty());
+    auto t0 = std::chrono::steady_clock::now();
+    auto result = detector->process(r.frame);
+    const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    ASSERT_TRUE(result.ok()) << result.error().describe();
+    ASSERT_TRUE(result->has_face()) << "frame " << i;
+    EXPECT_EQ(result->time_s, s.time_s);
+    acquired += result->mode == LandmarkMode::acquired;
+    tracked += result->mode == LandmarkMode::tracked;
+    if (result->mode == LandmarkMode::tracked) tracked_ms.push_back(ms);
+    const double e = mean_error_iod(result->points, r);
+    sum += e;
+    worst = std::max(worst, e);
+    min_conf = std::min(min_conf, double(result->confidence));
+
+    every_frame->reset();
+    t0 = std::chrono::steady_clock::now();
+    auto detected = every_frame->process(r.frame);
+    detected_ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+    ASSERT_TRUE(detected.ok() && detected->has_face()) << "frame " << i;
+    const double e_detected = mean_error_iod(detected->points, r);
+    sum_detected += e_detected;
+    std::printf("frame %2d yaw %6.1f pitch %6.1f: %-8s confidence %.3f, error %.4f (detected: %.4f)\n", i,
+                double(s.yaw), double(s.pitch), to_string(result->mode), double(result->confidence), e, e_detected);
+  }
+  auto median = [](std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return v.empty() ? 0.0 : v[v.size() / 2];
+  };
+  std::printf("%d frames: %d acquired, %d tracked; mean error %.4f (detecting every frame %.4f), worst %.4f of the "
+              "eye-corner distance; lowest confidence %.3f; median %.2f ms per tracked frame, %.2f ms per detected "
+              "frame (640x480)\n", frames, acquired, tracked, sum / frames, sum_detected / frames, worst, min_conf,
+              median(tracked_ms), median(detected_ms));
+  EXPECT_GE(acquired, 1);
+  EXPECT_LE(acquired, 3);
+  EXPECT_EQ(acquired + tracked, frames);
+  EXPECT_LE(sum / frames, 0.065);
+  EXPECT_LE(sum / frames, 1.25 * sum_detected / frames);
+  EXPECT_LE(worst, 0.10);
+}
+
+// The head jumps 5 cm sideways between two frames (about 55 pixels, a third of the face's width): the
+// box from the previous landmarks is off the face, the check sees the face where it went, and the frame
+// starts again from that detection. Measured: error 0.029 of the eye-corner distance. Bound: 0.06.
+TEST(DlibLandmarks, AJumpIsCaughtByTheCheck) {
+  ASSERT_TRUE(renderer().error.empty()) << renderer().error;
+  auto detector = make_detector();
+  ASSERT_TRUE(detector);
+  auto first = detector->process(render({0, 0, {}, {}, 0.0}).frame);
+  ASSERT_TRUE(first.ok() && first->has_face());
+  const Rendered jumped = render({0, 0, {0.05f, 0.0f}, {}, 0.04});
+  auto after = detector->process(jumped.frame);
+  ASSERT_TRUE(after.ok() && after->has_face());
+  const double e = mean_error_iod(after->points, jumped);
+  std::printf("after a jump of %.0f px: %s, error %.4f\n", double(jumped.truth[30].x - first->points[30].x),
+              to_string(after->mode), e);
+  EXPECT_EQ(after->mode, LandmarkMode::acquired);
+  EXPECT_LT(e, 0.06);
+}
+
+// The face leaves (the camera sees the back of the head, then an empty frame) and returns: no face is
+// reported as such, and the face is acquired again.
+TEST(DlibLandmarks, NoFaceIsReportedAndTheFaceReacquired) {
+  ASSERT_TRUE(renderer().error.empty()) << renderer().error;
+  auto detector = make_detector();
+  ASSERT_TRUE(detector);
+  auto face = detector->process(render({0, 0, {}, {}, 0.0}).frame);
+  ASSERT_TRUE(face.ok() && face->has_face());
+  auto face2 = detector->process(render({5, 0, {}, {}, 0.04}).frame);
+  ASSERT_TRUE(face2.ok());
+  EXPECT_EQ(face2->mode, LandmarkMode::tracked);
+
+  auto back = detector->process(render({180, 0, {}, {}, 0.08}).frame);
+  ASSERT_TRUE(back.ok()) << back.error().describe();
+  EXPECT_FALSE(back->has_face());
+  EXPECT_EQ(back->confidence, 0.0f);
+  std::printf("back of the head: %s\n", to_string(back->mode));
+
+  std::vector<std::uint8_t> grey(640 * 480, 128);
+  auto empty_frame = frame_from_host({grey.data(), grey.size(), 640, 480, 0, PixelFormat::grey8}, 0.12);
+  ASSERT_TRUE(empty_frame.ok());
+  auto empty = detector->process(*empty_frame);
+  ASSERT_TRUE(empty.ok());
+  EXPECT_FALSE(empty->has_face());
+
+  auto again = detector->process(render({-5, 0, {}, {}, 0.16}).frame);
+  ASSERT_TRUE(again.ok());
+  EXPECT_EQ(again->mode, LandmarkMode::acquired);
+}
+
+TEST(DlibLandmarks, BadInputIsAnError) {
+  DlibLandmarkConfig missing;
+  missing.model_path = "/nonexistent/shape_predictor.dat";
+  auto r = make_dlib_landmark_detector(missing);
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.error().code, ErrorCode::not_found);
+  // A file that is not a shape predictor.
+  const std::filesystem::path junk = std::filesystem::temp_directory_path() /
+                                     ("persona_landmarks_junk_" + std::to_string(::getpid()) + ".dat");
+  {
+    std::ofstream out(junk, std::ios::binary);
+    for (int i = 0; i < 4096; ++i) out.put(char((i * 37) & 0xff));
+  }
+  DlibLandmarkConfig not_a_model;
+  not_a_model.model_path = junk.string();
+  auto junk_result = make_dlib_landmark_detector(not_a_model);
+  std::filesystem::remove(junk);
+  ASSERT_FALSE(junk_result.ok());
+  EXPECT_EQ(junk_result.error().code, ErrorCode::invalid_data) << junk_result.error().describe();
+  auto detector = make_detector();
+  ASSERT_TRUE(detector);
+  VideoFrame broken;
+  broken.width = 10;
+  broken.height = 10;
+  broken.rgb.resize(5);
+  EXPECT_EQ(detector->process(broken).error().code, ErrorCode::invalid_argument);
+  EXPECT_EQ(detector->process(VideoFrame{}).error().code, ErrorCode::invalid_argument);
+}
+
+}  // namespace
+}  // namespace persona

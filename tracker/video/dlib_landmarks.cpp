@@ -1,0 +1,254 @@
+// The dlib landmark detector: HOG frontal face detector on a downscaled frame to acquire, then the
+// 68-point shape predictor (Kazemi and Sullivan's regression trees) from a box derived from the previous
+// frame's landmarks. Each tracked frame is checked by running the detector once more on a small crop
+// around the tracked face (a fraction of a full detection's cost): its score is the confidence; a fit
+// whose box disagrees with the detector's starts again from the detector's box, and a face the
+// detector no longer sees re-acquires on the whole frame.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <limits>
+
+#include <dlib/image_processing.h>
+#include <dlib/image_processing/frontal_face_detector.h>
+#include <dlib/opencv/cv_image.h>
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "persona/core/log.h"
+#include "persona/tracker/landmarks.h"
+
+namespace persona {
+namespace {
+
+// The HOG detector's score through a logistic: 0.5 at its own threshold (score 0); a score of 1 (a
+// clear frontal face on the renders) gives 0.98.
+float confidence_from_score(double score) { return float(1.0 / (1.0 + std::exp(-4.0 * score))); }
+
+// Crop scale for the check: the expected box becomes this many pixels wide (the detector's window is
+// 80), in a crop this much wider than the box.
+constexpr double kCheckBoxPixels = 96.0;
+constexpr double kCheckCropFactor = 1.6;
+// Below this overlap between the detector's box and the tracked ones, the fit has drifted. On the
+// renders' tracked frames the overlaps are 0.74-0.89; a 45-pixel jump of a 170-pixel face gives 0.58.
+constexpr float kAgreeingOverlap = 0.65f;
+
+float iou(const FaceBox& a, const FaceBox& b) {
+  const float x0 = std::max(a.left, b.left), y0 = std::max(a.top, b.top);
+  const float x1 = std::min(a.left + a.width, b.left + b.width), y1 = std::min(a.top + a.height, b.top + b.height);
+  const float inter = std::max(0.0f, x1 - x0) * std::max(0.0f, y1 - y0);
+  const float uni = a.area() + b.area() - inter;
+  return uni > 0 ? inter / uni : 0.0f;
+}
+
+FaceBox from_dlib(const dlib::rectangle& r, double scale) {
+  // dlib rectangles are inclusive pixel ranges.
+  return {float(double(r.left()) * scale), float(double(r.top()) * scale), float(double(r.width()) * scale),
+          float(double(r.height()) * scale)};
+}
+
+dlib::rectangle to_dlib(const FaceBox& b) {
+  return dlib::rectangle(long(std::lround(b.left)), long(std::lround(b.top)),
+                         long(std::lround(b.left + b.width)) - 1, long(std::lround(b.top + b.height)) - 1);
+}
+
+class DlibLandmarkDetector final : public LandmarkDetector {
+ public:
+  DlibLandmarkDetector(const DlibLandmarkConfig& config, dlib::shape_predictor predictor)
+      : config_(config), predictor_(std::move(predictor)), detector_(dlib::get_frontal_face_detector()) {}
+
+  Result<FrameLandmarks> process(const VideoFrame& frame) override {
+    if (frame.empty() || frame.rgb.size() != std::size_t(frame.width) * std::size_t(frame.height) * 3)
+      return Error{ErrorCode::invalid_argument, "the frame's pixels do not match its size", "landmarks"};
+    return capture([&] {
+      const cv::Mat rgb(frame.height, frame.width, CV_8UC3, const_cast<std::uint8_t*>(frame.rgb.data()));
+      cv::cvtColor(rgb, grey_, cv::COLOR_RGB2GRAY);
+      FrameLandmarks out;
+      out.time_s = frame.time_s;
+      if (tracking_) {
+        out = track(frame.time_s);
+        if (out.has_face()) return out;
+        log::debug("landmarks at {:.3f} s: the tracked fit degraded, re-acquiring", frame.time_s);
+      }
+      return acquire(frame.time_s);
+    });
+  }
+
+  void reset() override { tracking_ = false; }
+
+ private:
+  Landmarks68 predict(const FaceBox& box) {
+    dlib::cv_image<unsigned char> image(grey_);
+    const dlib::full_object_detection shape = predictor_(image, to_dlib(box));
+    Landmarks68 points{};
+    for (unsigned k = 0; k < unsigned(kLandmarkCount); ++k)
+      // A dlib part is a pixel index; its centre is at +0.5 in persona's convention.
+      points[k] = {float(shape.part(k).x()) + 0.5f, float(shape.part(k).y()) + 0.5f};
+    return points;
+  }
+
+  FrameLandmarks acquire(double time_s) {
+    FrameLandmarks out;
+    out.time_s = time_s;
+    tracking_ = false;
+    const double scale = grey_.cols > config_.acquire_width ? double(config_.acquire_width) / grey_.cols : 1.0;
+    cv::Mat small;
+    if (scale < 1.0) cv::resize(grey_, small, cv::Size(), scale, scale, cv::INTER_AREA);
+    else small = grey_;
+    std::vector<dlib::rect_detection> found;
+    detector_(dlib::cv_image<unsigned char>(small), found, 0.0);
+    if (found.empty()) return out;
+    // One face: the largest.
+    const auto largest = std::max_element(found.begin(), found.end(), [](const auto& a, const auto& b) {
+      return a.rect.area() < b.rect.area();
+    });
+    out.box = from_dlib(largest->rect, 1.0 / scale);
+    out.points = predict(out.box);
+    out.mode = LandmarkMode::acquired;
+    out.confidence = confidence_from_score(largest->detection_confidence);
+    previous_ = out.points;
+    tracking_ = true;
+    return out;
+  }
+
+  // Predicts from the box of the previous landmarks, then checks the fit with the detector on a crop
+  // around it. Three outcomes: the detector agrees (tracked); it sees the face elsewhere in the crop
+  // (the fit drifted: predict again from its box, an acquisition); it sees no face (lost: the caller
+  // re-acquires on the whole frame).
+  FrameLandmarks track(double time_s) {
+    FrameLandmarks out;
+    out.time_s = time_s;
+    out.box = tracking_box(previous_);
+    out.points = predict(out.box);
+    const Check c = check(tracking_box(out.points));
+    const float confidence = c.found ? confidence_from_score(c.score) : 0.0f;
+    if (confidence < config_.min_confidence) {
+      FrameLandmarks lost;
+      lost.time_s = time_s;
+      return lost;
+    }
+    out.confidence = confidence;
+    out.mode = LandmarkMode::tracked;
+    // The start box must agree with the detector too: after a fast move the predictor, started off the
+    // face, lands part of the way there with a distorted shape.
+    const float start_overlap = iou(out.box, c.box);
+    if (std::min(c.overlap, start_overlap) < kAgreeingOverlap) {
+      out.box = c.box;
+      out.points = predict(out.box);
+      out.mode = LandmarkMode::acquired;
+    }
+    previous_ = out.points;
+    return out;
+  }
+
+  struct Check {
+    bool found = false;
+    double score = 0;
+    FaceBox box;         // the detection, in frame pixels
+    float overlap = 0;   // its intersection over union with the expected box
+  };
+
+  // The detector's best detection near `expected` (overlapping it by a third), on a crop scaled so that
+  // the box is kCheckBoxPixels wide.
+  Check check(const FaceBox& expected) {
+    Check out;
+    if (!(expected.width > 4.0f)) return out;
+    const double s = kCheckBoxPixels / expected.width;
+    const double half = 0.5 * kCheckCropFactor * expected.width;
+    const glm::vec2 c = expected.centre();
+    const int x0 = std::max(0, int(std::floor(c.x - half))), y0 = std::max(0, int(std::floor(c.y - half)));
+    const int x1 = std::min(grey_.cols, int(std::ceil(c.x + half))), y1 = std::min(grey_.rows, int(std::ceil(c.y + half)));
+    if (x1 - x0 < 8 || y1 - y0 < 8) return out;
+    cv::Mat crop;
+    cv::resize(grey_(cv::Rect(x0, y0, x1 - x0, y1 - y0)), crop, cv::Size(), s, s,
+               s < 1.0 ? cv::INTER_AREA : cv::INTER_LINEAR);
+    std::vector<dlib::rect_detection> found;
+    // A lowered threshold so that weak faces still give a score (the confidence says how weak).
+    detector_(dlib::cv_image<unsigned char>(crop), found, -1.0);
+    out.score = -std::numeric_limits<double>::infinity();
+    for (const auto& d : found) {
+      const FaceBox b = from_dlib(d.rect, 1.0 / s);
+      const FaceBox in_frame{b.left + float(x0), b.top + float(y0), b.width, b.height};
+      const float overlap = iou(in_frame, expected);
+      if (overlap > 1.0f / 3.0f && d.detection_confidence > out.score) {
+        out.found = true;
+        out.score = d.detection_confidence;
+        out.box = in_frame;
+        out.overlap = overlap;
+      }
+    }
+    return out;
+  }
+
+  DlibLandmarkConfig config_;
+  dlib::shape_predictor predictor_;
+  dlib::frontal_face_detector detector_;
+  cv::Mat grey_;
+  Landmarks68 previous_{};
+  bool tracking_ = false;
+};
+
+}  // namespace
+
+const char* to_string(LandmarkMode mode) {
+  switch (mode) {
+    case LandmarkMode::none: return "none";
+    case LandmarkMode::acquired: return "acquired";
+    case LandmarkMode::tracked: return "tracked";
+  }
+  return "?";
+}
+
+BoxMapping detector_box_mapping() {
+  // Measured on renders of the reference head (README): the HOG box against the landmarks the predictor
+  // finds from it.
+  return BoxMapping{0.013f, 0.103f, 1.10f};
+}
+
+FaceBox landmark_bounds(const Landmarks68& points) {
+  glm::vec2 lo(std::numeric_limits<float>::max()), hi(-std::numeric_limits<float>::max());
+  for (const glm::vec2& p : points) {
+    lo = glm::min(lo, p);
+    hi = glm::max(hi, p);
+  }
+  return {lo.x, lo.y, hi.x - lo.x, hi.y - lo.y};
+}
+
+glm::vec2 landmark_centre(const Landmarks68& points) {
+  glm::vec2 c(0.0f);
+  for (std::size_t k = 27; k < 48; ++k) c += points[k];
+  return c / 21.0f;
+}
+
+FaceBox tracking_box(const Landmarks68& points, const BoxMapping& mapping) {
+  const float w = landmark_bounds(points).width;
+  const glm::vec2 c = landmark_centre(points) + glm::vec2(mapping.dx, mapping.dy) * w;
+  const float side = mapping.scale * w;
+  return {c.x - 0.5f * side, c.y - 0.5f * side, side, side};
+}
+
+Result<std::unique_ptr<LandmarkDetector>> make_dlib_landmark_detector(const DlibLandmarkConfig& config) {
+  const std::string path = config.model_path.empty() ? std::string(PERSONA_DLIB_LANDMARK_MODEL) : config.model_path;
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec))
+    return Error{ErrorCode::not_found, "the dlib 68-point landmark model is missing (Debian: libdlib-data)", path};
+  if (config.acquire_width < 80) return Error{ErrorCode::invalid_argument, "acquire_width below the detector's 80-pixel window", "landmarks"};
+  return capture([&]() -> std::unique_ptr<LandmarkDetector> {
+    const auto start = std::chrono::steady_clock::now();
+    dlib::shape_predictor predictor;
+    try {
+      dlib::deserialize(path) >> predictor;
+    } catch (const dlib::error& e) {
+      fail(ErrorCode::invalid_data, std::string("not a dlib shape predictor: ") + e.what(), path);
+    }
+    if (predictor.num_parts() != unsigned(kLandmarkCount))
+      fail(ErrorCode::invalid_data, "the model predicts " + std::to_string(predictor.num_parts()) + " points, not 68",
+           path);
+    log::debug("dlib landmark model loaded in {:.0f} ms",
+               std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
+    return std::make_unique<DlibLandmarkDetector>(config, std::move(predictor));
+  });
+}
+
+}  // namespace persona
