@@ -1,0 +1,241 @@
+// The identity fit of paper section 4.2: E = sum_k |Pi(R F(alpha)_{v_k} + t) - p_k|^2 + w/2 alpha^T Lambda^-1 alpha,
+// by coordinate descent between the rigid pose and the identity coefficients, the jaw-line vertices
+// v_0..v_16 re-chosen from the current pose each round.
+//
+// The paper writes the regulariser as 1/2 a^T Lambda a with Lambda the PCA eigenvalues; as a prior it has to
+// weigh each coefficient by the inverse of its variance (a mode of large spread is cheap to use), which
+// is what this does: in standard deviations the term is w/2 |alpha / sigma|^2.
+#include <cmath>
+#include <numbers>
+
+#include <Eigen/Cholesky>
+#include <Eigen/Dense>
+#include <glm/glm.hpp>
+
+#include "persona/core/log.h"
+#include "persona/tracker/face.h"
+
+namespace persona::face {
+namespace {
+
+Eigen::Vector3d vertex(const Eigen::VectorXf& shape, int v) {
+  return shape.segment<3>(Eigen::Index(3) * v).cast<double>();
+}
+
+Eigen::Matrix3d skew(const Eigen::Vector3d& a) {
+  Eigen::Matrix3d s;
+  s << 0, -a.z(), a.y(), a.z(), 0, -a.x(), -a.y(), a.x(), 0;
+  return s;
+}
+
+// d(projection)/d(camera point), 2x3.
+Eigen::Matrix<double, 2, 3> projection_jacobian(const PinholeCamera& camera, const Eigen::Vector3d& p) {
+  const double iz = 1.0 / p.z();
+  Eigen::Matrix<double, 2, 3> j;
+  j << camera.focal_px * iz, 0, -camera.focal_px * p.x() * iz * iz, 0, camera.focal_px * iz,
+      -camera.focal_px * p.y() * iz * iz;
+  return j;
+}
+
+double rms(const Eigen::VectorXf& shape, const std::array<int, 68>& vertices, const RigidPose& pose,
+           const PinholeCamera& camera, const Landmarks68& landmarks) {
+  double sum = 0;
+  for (std::size_t k = 0; k < 68; ++k) {
+    const Eigen::Vector2d q = camera.project(pose.rotation * vertex(shape, vertices[k]) + pose.translation);
+    sum += (q - Eigen::Vector2d(landmarks[k].x, landmarks[k].y)).squaredNorm();
+  }
+  return std::sqrt(sum / 68.0);
+}
+
+// Gauss-Newton (Levenberg-Marquardt damped) on the six pose parameters, rotation updated on the left.
+void fit_pose(const Eigen::VectorXf& shape, const std::array<int, 68>& vertices, const PinholeCamera& camera,
+              const Landmarks68& landmarks, int steps, RigidPose& pose) {
+  double lambda = 1e-3;
+  double current = rms(shape, vertices, pose, camera, landmarks);
+  for (int step = 0; step < steps; ++step) {
+    Eigen::Matrix<double, 6, 6> h = Eigen::Matrix<double, 6, 6>::Zero();
+    Eigen::Matrix<double, 6, 1> g = Eigen::Matrix<double, 6, 1>::Zero();
+    for (std::size_t k = 0; k < 68; ++k) {
+      const Eigen::Vector3d rx = pose.rotation * vertex(shape, vertices[k]);
+      const Eigen::Vector3d p = rx + pose.translation;
+      const Eigen::Vector2d r = camera.project(p) - Eigen::Vector2d(landmarks[k].x, landmarks[k].y);
+      Eigen::Matrix<double, 3, 6> dp;
+      dp.leftCols<3>() = -skew(rx);
+      dp.rightCols<3>().setIdentity();
+      const Eigen::Matrix<double, 2, 6> j = projection_jacobian(camera, p) * dp;
+      h += j.transpose() * j;
+      g += j.transpose() * r;
+    }
+    // Retry with more damping until the step lowers the error.
+    bool improved = false;
+    for (int attempt = 0; attempt < 8 && !improved; ++attempt) {
+      Eigen::Matrix<double, 6, 6> damped = h;
+      damped.diagonal() *= 1.0 + lambda;
+      const Eigen::Matrix<double, 6, 1> delta = -damped.ldlt().solve(g);
+      RigidPose trial = pose;
+      const Eigen::Vector3d w = delta.head<3>();
+      if (w.norm() > 0) trial.rotation = Eigen::AngleAxisd(w.norm(), w.normalized()).toRotationMatrix() * pose.rotation;
+      trial.translation += delta.tail<3>();
+      const double e = trial.translation.z() > 0 ? rms(shape, vertices, trial, camera, landmarks) : HUGE_VAL;
+      if (e < current) {
+        improved = true;
+        const bool converged = current - e < 1e-9 * (1.0 + current);
+        pose = trial;
+        current = e;
+        lambda = std::max(lambda * 0.3, 1e-7);
+        if (converged) return;
+      } else {
+        lambda *= 10.0;
+      }
+    }
+    if (!improved) return;
+  }
+}
+
+// Gauss-Newton on the identity coefficients at a fixed pose; only the landmark vertices' rows matter.
+void fit_alpha(const FaceModel& model, const std::array<int, 68>& vertices, const RigidPose& pose,
+               const PinholeCamera& camera, const Landmarks68& landmarks, double w, int steps, Eigen::VectorXd& alpha) {
+  const Eigen::Index kcount = model.identity.cols();
+  const Eigen::VectorXd prior = (0.5 * w) * model.identity_variance.cast<double>().cwiseInverse();
+  for (int step = 0; step < steps; ++step) {
+    Eigen::MatrixXd h = prior.asDiagonal();
+    Eigen::VectorXd g = prior.cwiseProduct(alpha);
+    for (std::size_t k = 0; k < 68; ++k) {
+      const Eigen::Index row = Eigen::Index(3) * vertices[k];
+      const Eigen::MatrixXd basis = model.identity.middleRows(row, 3).cast<double>();  // 3 x K
+      const Eigen::Vector3d x = model.neutral.segment<3>(row).cast<double>() + basis * alpha;
+      const Eigen::Vector3d p = pose.rotation * x + pose.translation;
+      const Eigen::Vector2d r = camera.project(p) - Eigen::Vector2d(landmarks[k].x, landmarks[k].y);
+      const Eigen::MatrixXd j = projection_jacobian(camera, p) * pose.rotation * basis;  // 2 x K
+      h.noalias() += j.transpose() * j;
+      g.noalias() += j.transpose() * r;
+    }
+    const Eigen::VectorXd delta = -h.ldlt().solve(g);
+    alpha += delta;
+    if (delta.norm() < 1e-9 * double(kcount)) return;
+  }
+}
+
+void check_model(const FaceModel& model) {
+  const Eigen::Index v = Eigen::Index(model.vertex_count());
+  if (model.identity.rows() != 3 * v || model.identity_variance.size() != model.identity.cols())
+    fail(ErrorCode::invalid_data, "the face model's identity basis does not match its neutral");
+  if ((model.identity_variance.array() <= 0.0f).any())
+    fail(ErrorCode::invalid_data, "the face model has an identity variance that is not positive");
+  for (int i : model.landmarks)
+    if (i < 0 || i >= v) fail(ErrorCode::invalid_data, "a landmark vertex is out of range");
+  for (const auto& line : model.contour)
+    for (int i : line)
+      if (i < 0 || i >= v) fail(ErrorCode::invalid_data, "a contour vertex is out of range");
+}
+
+}  // namespace
+
+PinholeCamera PinholeCamera::for_frame(int width, int height, double horizontal_fov_deg) {
+  PinholeCamera c;
+  c.cx = 0.5 * width;
+  c.cy = 0.5 * height;
+  c.focal_px = 0.5 * width / std::tan(0.5 * horizontal_fov_deg * std::numbers::pi / 180.0);
+  return c;
+}
+
+RigidPose RigidPose::from_angles(double yaw_deg, double pitch_deg, double roll_deg, const Eigen::Vector3d& translation) {
+  const double d = std::numbers::pi / 180.0;
+  RigidPose pose;
+  const Eigen::Matrix3d head = (Eigen::AngleAxisd(yaw_deg * d, Eigen::Vector3d::UnitY()) *
+                                Eigen::AngleAxisd(-pitch_deg * d, Eigen::Vector3d::UnitX()) *
+                                Eigen::AngleAxisd(roll_deg * d, Eigen::Vector3d::UnitZ()))
+                                   .toRotationMatrix();
+  pose.rotation = Eigen::Matrix3d(Eigen::Vector3d(1, -1, -1).asDiagonal()) * head;
+  pose.translation = translation;
+  return pose;
+}
+
+Landmarks68 project_vertices(const Eigen::VectorXf& shape, const std::array<int, 68>& vertices, const RigidPose& pose,
+                             const PinholeCamera& camera) {
+  Landmarks68 out{};
+  for (std::size_t k = 0; k < 68; ++k) {
+    const Eigen::Vector2d q = camera.project(pose.rotation * vertex(shape, vertices[k]) + pose.translation);
+    out[k] = glm::vec2(float(q.x()), float(q.y()));
+  }
+  return out;
+}
+
+std::array<int, 68> landmark_vertices_for_pose(const FaceModel& model, const Eigen::VectorXf& shape,
+                                               const RigidPose& pose, const PinholeCamera& camera) {
+  // landmarks_for_view compares directions of projected points: give it pixel coordinates through a
+  // clip matrix whose w is the camera depth.
+  glm::mat4 m(0.0f);
+  const Eigen::Matrix3d& r = pose.rotation;
+  const Eigen::Vector3d& t = pose.translation;
+  for (int col = 0; col < 3; ++col) {
+    m[col][0] = float(camera.focal_px * r(0, col) + camera.cx * r(2, col));
+    m[col][1] = float(camera.focal_px * r(1, col) + camera.cy * r(2, col));
+    m[col][3] = float(r(2, col));
+  }
+  m[3][0] = float(camera.focal_px * t.x() + camera.cx * t.z());
+  m[3][1] = float(camera.focal_px * t.y() + camera.cy * t.z());
+  m[3][3] = float(t.z());
+  std::vector<glm::vec3> positions(model.vertex_count());
+  for (std::size_t v = 0; v < positions.size(); ++v)
+    positions[v] = glm::vec3(shape[Eigen::Index(3 * v)], shape[Eigen::Index(3 * v + 1)], shape[Eigen::Index(3 * v + 2)]);
+  return landmarks_for_view(model, positions, m);
+}
+
+Result<IdentityFit> fit_identity(const FaceModel& model, const Landmarks68& landmarks, const PinholeCamera& camera,
+                                 const IdentityFitConfig& config) {
+  if (!(camera.focal_px > 0) || !std::isfinite(camera.focal_px))
+    return Error{ErrorCode::invalid_argument, "the camera needs a positive focal length", "identity fit"};
+  for (const glm::vec2& p : landmarks)
+    if (!std::isfinite(p.x) || !std::isfinite(p.y))
+      return Error{ErrorCode::invalid_argument, "a landmark is not finite", "identity fit"};
+  if (config.iterations < 1 || config.regularization < 0)
+    return Error{ErrorCode::invalid_argument, "iterations must be at least 1 and the regularisation not negative",
+                 "identity fit"};
+  return capture([&] {
+    check_model(model);
+    IdentityFit fit;
+    fit.alpha = Eigen::VectorXd::Zero(model.identity.cols());
+    fit.neutral = model.neutral;
+    fit.landmark_vertices = model.landmarks;
+
+    // Start frontal, at the distance where the model's landmark spread matches the image's.
+    Eigen::Vector2d centre = Eigen::Vector2d::Zero();
+    for (const glm::vec2& p : landmarks) centre += Eigen::Vector2d(p.x, p.y) / 68.0;
+    Eigen::Vector3d model_centre = Eigen::Vector3d::Zero();
+    for (int v : model.landmarks) model_centre += vertex(model.neutral, v) / 68.0;
+    double image_spread = 0, model_spread = 0;
+    for (std::size_t k = 0; k < 68; ++k) {
+      image_spread += (Eigen::Vector2d(landmarks[k].x, landmarks[k].y) - centre).norm();
+      model_spread += (vertex(model.neutral, model.landmarks[k]) - model_centre).head<2>().norm();
+    }
+    if (!(image_spread > 1e-6)) fail(ErrorCode::invalid_argument, "the landmarks are all at one point", "identity fit");
+    const double z = camera.focal_px * model_spread / image_spread;
+    fit.pose.rotation = Eigen::Vector3d(1, -1, -1).asDiagonal();
+    const Eigen::Vector3d c = fit.pose.rotation * model_centre;
+    fit.pose.translation = Eigen::Vector3d((centre.x() - camera.cx) * z / camera.focal_px - c.x(),
+                                           (centre.y() - camera.cy) * z / camera.focal_px - c.y(), z - c.z());
+
+    for (int round = 0; round < config.iterations; ++round) {
+      if (config.update_contour && round > 0)
+        fit.landmark_vertices = landmark_vertices_for_pose(model, fit.neutral, fit.pose, camera);
+      fit_pose(fit.neutral, fit.landmark_vertices, camera, landmarks, config.pose_steps, fit.pose);
+      // The first round's contour comes from the pose just found (the start is frontal).
+      if (config.update_contour && round == 0) {
+        fit.landmark_vertices = landmark_vertices_for_pose(model, fit.neutral, fit.pose, camera);
+        fit_pose(fit.neutral, fit.landmark_vertices, camera, landmarks, config.pose_steps, fit.pose);
+      }
+      fit_alpha(model, fit.landmark_vertices, fit.pose, camera, landmarks, config.regularization,
+                config.identity_steps, fit.alpha);
+      fit.neutral = model.neutral + model.identity * fit.alpha.cast<float>();
+      fit.rms_px_per_round.push_back(rms(fit.neutral, fit.landmark_vertices, fit.pose, camera, landmarks));
+    }
+    fit.rms_px = fit.rms_px_per_round.back();
+    for (std::size_t k = 0; k < 17; ++k) fit.contour_changes += fit.landmark_vertices[k] != model.landmarks[k];
+    log::debug("identity fit: {:.2f} px rms after {} rounds, {} jaw-line vertices re-chosen", fit.rms_px,
+               config.iterations, fit.contour_changes);
+    return fit;
+  });
+}
+
+}  // namespace persona::face
