@@ -4,7 +4,7 @@
 # tracker/animation: phones -> coarticulated phone vectors -> FACS unit coefficients (matrix M, solver)
 # tracker/synth:     flite speech with exact phone times, and scoring against them (demo, tests, eval)
 # tracker/video:     frames (files, image sequences, host buffers) -> 68 facial landmarks per frame
-# tracker/face:      landmarks -> identity fit of the face model
+# tracker/face:      landmarks -> identity fit of the face model; user blendshapes by deformation transfer
 foreach(stage audio speech animation synth video face)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${stage}/CMakeLists.txt)
     add_subdirectory(${stage})

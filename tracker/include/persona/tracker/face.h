@@ -1,7 +1,9 @@
 #pragma once
 // The user's face from landmarks (paper section 4.2): the identity fit of the face model
-// (assets/reference_head/FORMAT.md) to a neutral frame's 68 landmarks.
+// (assets/reference_head/FORMAT.md) to a neutral frame's 68 landmarks, and the user's expression
+// blendshapes by deformation transfer of the model's 46 generic units onto the fitted neutral.
 #include <array>
+#include <memory>
 #include <vector>
 
 #include <Eigen/Core>
@@ -79,5 +81,36 @@ std::array<int, 68> landmark_vertices_for_pose(const FaceModel& model, const Eig
 // The pixel positions of the given vertices of `shape` (3V, model frame) in the camera.
 Landmarks68 project_vertices(const Eigen::VectorXf& shape, const std::array<int, 68>& vertices, const RigidPose& pose,
                              const PinholeCamera& camera);
+
+// Deformation transfer (Sumner and Popovic 2004) from the model's generic neutral onto a target
+// neutral of the same topology. Each triangle gets a fourth vertex along its normal; the target's
+// deformed vertices minimise the difference between their per-triangle deformation gradients and the
+// source's. The normal equations depend only on the target neutral, so they are factorised once
+// (sparse LDL^T) and every shape is one back-substitution per coordinate. The vertices no unit moves
+// (the back of the head, the neck) are held at the target neutral: that fixes the translation the
+// gradients leave free, and is exact because no source shape moves them either. The transfer keeps a
+// copy of the model.
+class DeformationTransfer {
+ public:
+  // invalid_argument when the target's size differs from the model's; invalid_data when the system
+  // cannot be factorised (a degenerate target).
+  static Result<DeformationTransfer> create(const FaceModel& model, const Eigen::VectorXf& target_neutral);
+  ~DeformationTransfer();
+  DeformationTransfer(DeformationTransfer&&) noexcept;
+  DeformationTransfer& operator=(DeformationTransfer&&) noexcept;
+
+  // The target's shape for a deformation of the source given as deltas from the generic neutral (3V).
+  Result<Eigen::VectorXf> transfer_delta(const Eigen::VectorXf& source_delta) const;
+  // All 46 units: 3V x 46 deltas from the target neutral (the user's B_i of the paper's eq. 5).
+  Result<Eigen::MatrixXf> transfer_units() const;
+
+  std::size_t fixed_vertex_count() const;
+
+  struct Impl;
+
+ private:
+  explicit DeformationTransfer(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
 
 }  // namespace persona::face
