@@ -92,12 +92,18 @@ class DlibLandmarkDetector final : public LandmarkDetector {
     FrameLandmarks out;
     out.time_s = time_s;
     tracking_ = false;
-    const double scale = grey_.cols > config_.acquire_width ? double(config_.acquire_width) / grey_.cols : 1.0;
-    cv::Mat small;
-    if (scale < 1.0) cv::resize(grey_, small, cv::Size(), scale, scale, cv::INTER_AREA);
-    else small = grey_;
+    double scale = grey_.cols > config_.acquire_width ? double(config_.acquire_width) / grey_.cols : 1.0;
     std::vector<dlib::rect_detection> found;
-    detector_(dlib::cv_image<unsigned char>(small), found, 0.0);
+    if (scale < 1.0) {
+      cv::Mat small;
+      cv::resize(grey_, small, cv::Size(), scale, scale, cv::INTER_AREA);
+      detector_(dlib::cv_image<unsigned char>(small), found, 0.0);
+    }
+    // Faces too small for the downscaled frame: the full frame, at several times the cost.
+    if (found.empty() && (scale == 1.0 || config_.acquire_full_frame_fallback)) {
+      scale = 1.0;
+      detector_(dlib::cv_image<unsigned char>(grey_), found, 0.0);
+    }
     if (found.empty()) return out;
     // One face: the largest.
     const auto largest = std::max_element(found.begin(), found.end(), [](const auto& a, const auto& b) {

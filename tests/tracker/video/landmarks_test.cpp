@@ -277,6 +277,70 @@ TEST(DlibLandmarks, AJumpIsCaughtByTheCheck) {
   EXPECT_LT(e, 0.06);
 }
 
+// `src` scaled by `scale` (bilinear) with its top-left corner at (x0, y0) of `dst`.
+void paste(const VideoFrame& src, float scale, int x0, int y0, VideoFrame& dst) {
+  const int w = int(float(src.width) * scale), h = int(float(src.height) * scale);
+  for (int y = 0; y < h && y0 + y < dst.height; ++y)
+    for (int x = 0; x < w && x0 + x < dst.width; ++x) {
+      const float sx = std::min((float(x) + 0.5f) / scale - 0.5f, float(src.width - 1));
+      const float sy = std::min((float(y) + 0.5f) / scale - 0.5f, float(src.height - 1));
+      const int ix = std::max(0, int(sx)), iy = std::max(0, int(sy));
+      const int jx = std::min(ix + 1, src.width - 1), jy = std::min(iy + 1, src.height - 1);
+      const float fx = std::max(0.0f, sx - float(ix)), fy = std::max(0.0f, sy - float(iy));
+      for (int c = 0; c < 3; ++c) {
+        auto at = [&](int px, int py) { return float(src.rgb[(std::size_t(py) * std::size_t(src.width) + std::size_t(px)) * 3 + std::size_t(c)]); };
+        const float v = (1 - fy) * ((1 - fx) * at(ix, iy) + fx * at(jx, iy)) + fy * ((1 - fx) * at(ix, jy) + fx * at(jx, jy));
+        dst.rgb[(std::size_t(y0 + y) * std::size_t(dst.width) + std::size_t(x0 + x)) * 3 + std::size_t(c)] = std::uint8_t(v + 0.5f);
+      }
+    }
+}
+
+VideoFrame canvas_like(const VideoFrame& f, int width, int height, double time_s) {
+  VideoFrame out;
+  out.width = width;
+  out.height = height;
+  out.time_s = time_s;
+  out.rgb.resize(std::size_t(width) * std::size_t(height) * 3);
+  for (std::size_t i = 0; i < out.rgb.size(); ++i) out.rgb[i] = f.rgb[i % 3];  // the render's background
+  return out;
+}
+
+// Two faces side by side: the larger is taken at acquisition; when the other grows larger than the
+// tracked one, the tracked one is kept. In an 1100-pixel frame downscaled to 320 the faces are below
+// the detector's 80 pixels, so acquisition goes through the full-frame fallback.
+TEST(DlibLandmarks, TheLargestFaceThenTheTrackedOne) {
+  ASSERT_TRUE(renderer().error.empty()) << renderer().error;
+  auto detector = make_detector();
+  ASSERT_TRUE(detector);
+  const Rendered head = render({0, 0, {}, {}, 0.0});
+  ASSERT_FALSE(head.frame.empty());
+  // Frame 1: the head at full size on the left, at 0.6 on the right.
+  VideoFrame first = canvas_like(head.frame, 1100, 480, 0.0);
+  paste(head.frame, 1.0f, 0, 0, first);
+  paste(head.frame, 0.6f, 700, 96, first);
+  auto a = detector->process(first);
+  ASSERT_TRUE(a.ok() && a->has_face());
+  EXPECT_EQ(a->mode, LandmarkMode::acquired);
+  const double error_first = mean_error_iod(a->points, head);
+  // Frame 2: the left head shrinks to 0.9, the right one grows to full size.
+  VideoFrame second = canvas_like(head.frame, 1100, 480, 0.04);
+  paste(head.frame, 0.9f, 32, 24, second);
+  paste(head.frame, 1.0f, 460, 0, second);
+  auto b = detector->process(second);
+  ASSERT_TRUE(b.ok() && b->has_face());
+  Rendered left = head;
+  for (auto& p : left.truth) p = glm::vec2(32.0f, 24.0f) + p * 0.9f;
+  left.iod *= 0.9;
+  const double error_second = mean_error_iod(b->points, left);
+  std::printf("two faces: the larger at %.0f px (error %.4f), then the tracked one at %.0f px (%s, error %.4f)\n",
+              double(a->points[30].x), error_first, double(b->points[30].x), to_string(b->mode), error_second);
+  EXPECT_LT(a->points[30].x, 640.0f);
+  EXPECT_LT(error_first, 0.06);
+  EXPECT_EQ(b->mode, LandmarkMode::tracked);
+  EXPECT_LT(b->points[30].x, 460.0f);
+  EXPECT_LT(error_second, 0.06);
+}
+
 // The face leaves (the camera sees the back of the head, then an empty frame) and returns: no face is
 // reported as such, and the face is acquired again.
 TEST(DlibLandmarks, NoFaceIsReportedAndTheFaceReacquired) {

@@ -53,8 +53,10 @@ class LandmarkDetector {
 struct DlibLandmarkConfig {
   std::string model_path;  // empty: the packaged 68-point model (PERSONA_DLIB_LANDMARK_MODEL at build time)
   // Acquisition runs the HOG detector on the frame downscaled to at most this width (its cost grows
-  // with the area; its smallest face is about 80 pixels wide at that scale).
+  // with the area; its smallest face is about 80 pixels wide at that scale) ...
   int acquire_width = 320;
+  // ... and, when that finds no face, on the full frame (a face of 80 to 160 pixels in a 640-pixel frame).
+  bool acquire_full_frame_fallback = true;
   // A tracked frame whose confidence falls below this re-acquires (in the same frame).
   float min_confidence = 0.5f;
 };
