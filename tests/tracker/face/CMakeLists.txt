@@ -1,9 +1,9 @@
-# The identity fit and deformation transfer on the generated face model (CPU).
+# The identity fit, deformation transfer and the per-frame solve on the generated face model (CPU).
 if(PERSONA_SANITIZE_ONLY OR NOT TARGET persona_reference_head_assets)
   return()
 endif()
 persona_add_test(face_tests
-  SOURCES identity_fit_test.cpp deformation_transfer_test.cpp
+  SOURCES identity_fit_test.cpp deformation_transfer_test.cpp frame_solver_test.cpp
   LIBS persona::face
   LABELS cpu)
 add_dependencies(face_tests persona_reference_head_assets)
