@@ -64,12 +64,10 @@ class DlibLandmarkDetector final : public LandmarkDetector {
     return capture([&] {
       const cv::Mat rgb(frame.height, frame.width, CV_8UC3, const_cast<std::uint8_t*>(frame.rgb.data()));
       cv::cvtColor(rgb, grey_, cv::COLOR_RGB2GRAY);
-      FrameLandmarks out;
-      out.time_s = frame.time_s;
       if (tracking_) {
-        out = track(frame.time_s);
-        if (out.has_face()) return out;
-        log::debug("landmarks at {:.3f} s: the tracked fit degraded, re-acquiring", frame.time_s);
+        FrameLandmarks tracked = track(frame.time_s);
+        if (tracked.has_face()) return tracked;
+        log::debug("landmarks at {:.3f} s: the tracked face is lost, re-acquiring", frame.time_s);
       }
       return acquire(frame.time_s);
     });
