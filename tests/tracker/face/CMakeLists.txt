@@ -7,3 +7,12 @@ persona_add_test(face_tests
   LIBS persona::face
   LABELS cpu)
 add_dependencies(face_tests persona_reference_head_assets)
+
+# The video path end to end on engine renders: dlib landmarks, identity fit, transfer, per-frame solve.
+if(TARGET persona_engine)
+  persona_add_test(face_closed_loop_tests
+    SOURCES closed_loop_test.cpp
+    LIBS persona::face persona::video persona::engine
+    LABELS vulkan)
+  add_dependencies(face_closed_loop_tests persona_reference_head_assets)
+endif()

@@ -1,0 +1,170 @@
+// The video path end to end on engine renders (lavapipe, validation on): the reference head driven with
+// known unit coefficients (through units_to_arkit, which makes the avatar show exactly B0 + sum b_i B_i)
+// and turned by the camera; dlib landmarks on every frame; the identity fit on the first (neutral)
+// frame, deformation transfer onto it, and the per-frame solve in video mode. Judged by the expression
+// the solve recovers: the per-vertex difference of its displacement field from the truth's, in mm over
+// the face region, against the error of showing no expression at all. The dlib model and a Vulkan
+// device are required: their absence fails.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+
+#include <cmath>
+#include <cstdio>
+#include <numbers>
+
+#include "persona/core/blendshapes.h"
+#include "persona/engine/engine.h"
+#include "persona/engine/gltf_loader.h"
+#include "persona/engine/retarget.h"
+#include "persona/tracker/frame_solver.h"
+#include "persona/tracker/landmarks.h"
+
+namespace persona::face {
+namespace {
+
+struct Scene {
+  FaceModel model;
+  std::shared_ptr<AvatarAsset> asset;
+  std::unique_ptr<Engine> engine;
+  AvatarId id = 0;
+  std::string error;
+};
+
+Scene& scene() {
+  static Scene s = [] {
+    Scene x;
+    auto without = [&](std::string why) {
+      x.error = std::move(why);
+      return std::move(x);
+    };
+    auto m = load_face_model(std::string(PERSONA_ASSETS_BUILD_DIR) + "/face_model.bin");
+    if (!m) return without(m.error().describe());
+    x.model = std::move(*m);
+    auto a = load_gltf(std::string(PERSONA_ASSETS_BUILD_DIR) + "/reference_head.glb");
+    if (!a) return without(a.error().describe());
+    x.asset = *a;
+    auto e = Engine::create();
+    if (!e) return without("no Vulkan device: " + e.error().describe());
+    x.engine = std::move(*e);
+    auto id = x.engine->add_avatar(x.asset);
+    if (!id) return without(id.error().describe());
+    x.id = *id;
+    return x;
+  }();
+  return s;
+}
+
+// A render of the head showing `b`, seen from (yaw, pitch), as a host frame; the camera it used.
+VideoFrame render(const Eigen::VectorXd& b, float yaw, float pitch, double time_s, PinholeCamera& camera) {
+  Scene& s = scene();
+  std::array<float, kNumUnits> units{};
+  for (std::size_t i = 0; i < kNumUnits; ++i) units[i] = float(b[Eigen::Index(i)]);
+  const std::array<float, kNumArkit> arkit = units_to_arkit(units);
+  std::map<std::string, float> weights;
+  for (std::size_t i = 0; i < kNumArkit; ++i) weights[std::string(arkit_names()[i])] = arkit[i];
+  AvatarPose pose = AvatarPose::rest(*s.asset);
+  EXPECT_TRUE(set_weights_by_name(*s.asset, pose, weights).empty());
+  EXPECT_TRUE(s.engine->set_pose(s.id, pose).ok());
+  RenderView view;
+  view.width = 640;
+  view.height = 480;
+  view.yaw_deg = yaw;
+  view.pitch_deg = pitch;
+  view.clear_color = {0.45f, 0.5f, 0.55f, 1.0f};
+  auto image = s.engine->render_offscreen(s.id, view);
+  EXPECT_TRUE(image.ok()) << image.error().describe();
+  if (!image.ok()) return {};
+  EXPECT_EQ(s.engine->validation_counts().total(), 0u) << "Vulkan validation messages (see the log)";
+  // The render's own intrinsics: a symmetric frustum, so the focal length is P[1][1] * h / 2.
+  camera.focal_px = std::abs(double(image->projection[1][1])) * 0.5 * double(image->height);
+  camera.cx = 0.5 * double(image->width);
+  camera.cy = 0.5 * double(image->height);
+  auto frame = frame_from_host({image->rgba8.data(), image->rgba8.size(), int(image->width), int(image->height), 0,
+                                PixelFormat::rgba8}, time_s);
+  EXPECT_TRUE(frame.ok());
+  return frame.ok() ? std::move(*frame) : VideoFrame{};
+}
+
+Eigen::Index unit(std::string_view name) {
+  const auto names = unit_names();
+  return Eigen::Index(std::find(names.begin(), names.end(), name) - names.begin());
+}
+
+// Mean per-vertex distance between two displacement fields over the face region, millimetres.
+double field_error_mm(const FaceModel& model, const Eigen::VectorXf& a, const Eigen::VectorXf& b) {
+  double sum = 0;
+  int n = 0;
+  for (Eigen::Index v = 0; v < a.size() / 3; ++v) {
+    if (model.units.middleRows(3 * v, 3).cwiseAbs().maxCoeff() == 0.0f) continue;
+    sum += double((a.segment<3>(3 * v) - b.segment<3>(3 * v)).norm());
+    ++n;
+  }
+  return 1000.0 * sum / n;
+}
+
+// Measured: the identity fit leaves 2.6 px rms on the neutral render (its neutral 1.07 mm from the
+// rendered mean head); over the 20 frames the recovered expression is 3.36 mm off on average (worst 5.6),
+// hardly better than showing no expression (3.44 mm): the landmark residual stays at 2.6-4.3 px, about
+// dlib's own error on these renders, and jawOpen comes out at half its value (0.28 for 0.60). Running
+// all 30 rounds or dropping the smooth term changes it by under 0.2 mm, so it is the landmarks, not the
+// solve: video alone is weak here, which is what the joint mode is for. Bounds: every frame has a face;
+// mean error at most 3.9 mm (measured 3.36 plus 0.5) and no worse than showing no expression.
+TEST(ClosedLoopVideo, RecoversTheExpressionFromRenders) {
+  Scene& s = scene();
+  ASSERT_TRUE(s.error.empty()) << s.error;
+  auto detector = make_dlib_landmark_detector();
+  ASSERT_TRUE(detector.ok()) << detector.error().describe();
+
+  // Frame 0: neutral, nearly frontal: the identity fit.
+  PinholeCamera camera;
+  const VideoFrame first = render(Eigen::VectorXd::Zero(46), 5, 0, 0.0, camera);
+  auto lm0 = (*detector)->process(first);
+  ASSERT_TRUE(lm0.ok() && lm0->has_face());
+  auto fit = fit_identity(s.model, lm0->points, camera);
+  ASSERT_TRUE(fit.ok()) << fit.error().describe();
+  auto transfer = DeformationTransfer::create(s.model, fit->neutral);
+  ASSERT_TRUE(transfer.ok()) << transfer.error().describe();
+  auto units = transfer->transfer_units();
+  ASSERT_TRUE(units.ok()) << units.error().describe();
+  auto solver = FrameSolver::create(s.model, UserFace{fit->neutral, *units}, camera);
+  ASSERT_TRUE(solver.ok()) << solver.error().describe();
+  FrameState state = solver->start_state(fit->pose);
+  std::printf("identity fit on the neutral render: %.2f px rms; the fitted neutral %.2f mm from the rendered (mean) "
+              "head\n", fit->rms_px, field_error_mm(s.model, fit->neutral, s.model.neutral));
+
+  const int frames = 20;
+  double sum = 0, sum_none = 0, worst = 0;
+  const double two_pi = 2.0 * std::numbers::pi;
+  for (int i = 1; i <= frames; ++i) {
+    Eigen::VectorXd truth = Eigen::VectorXd::Zero(46);
+    truth[unit("jawOpen")] = 0.3 * (1.0 - std::cos(two_pi * i / 10.0));
+    truth[unit("mouthSmile_L")] = truth[unit("mouthSmile_R")] = 0.35 * (1.0 - std::cos(two_pi * i / 14.0));
+    truth[unit("browInnerUp")] = 0.4 * (1.0 - std::cos(two_pi * i / 8.0));
+    truth[unit("lipsPucker")] = i > 12 ? 0.6 : 0.0;
+    const float yaw = float(15.0 * std::sin(two_pi * i / 20.0)), pitch = float(6.0 * std::sin(two_pi * i / 13.0));
+    const VideoFrame frame = render(truth, yaw, pitch, i / 25.0, camera);
+    auto lm = (*detector)->process(frame);
+    ASSERT_TRUE(lm.ok() && lm->has_face()) << "frame " << i;
+    auto solved = solver->solve(&lm->points, nullptr, state);
+    ASSERT_TRUE(solved.ok()) << solved.error().describe();
+    state = *solved;
+    const Eigen::VectorXf recovered = *units * state.coefficients.cast<float>();
+    const Eigen::VectorXf shown = s.model.units * truth.cast<float>();
+    const double e = field_error_mm(s.model, recovered, shown);
+    const double none = field_error_mm(s.model, Eigen::VectorXf::Zero(shown.size()), shown);
+    sum += e;
+    sum_none += none;
+    worst = std::max(worst, e);
+    std::printf("frame %2d yaw %5.1f pitch %5.1f: expression error %.3f mm (no expression: %.3f mm), jawOpen %.2f "
+                "(truth %.2f), %.2f px rms, %d rounds\n", i, double(yaw), double(pitch), e, none,
+                state.coefficients[unit("jawOpen")], truth[unit("jawOpen")], state.rms_px, state.rounds);
+  }
+  std::printf("video mode on %d renders: expression error mean %.3f mm, worst %.3f mm (no expression: %.3f mm)\n",
+              frames, sum / frames, worst, sum_none / frames);
+  EXPECT_LT(sum / frames, 3.9);
+  EXPECT_LT(sum, sum_none);
+}
+
+}  // namespace
+}  // namespace persona::face
