@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <ostream>
 #include <random>
 
 #include <Eigen/Geometry>
@@ -108,6 +109,8 @@ struct PoseCase {
   const char* name;
   double yaw, pitch;
 };
+
+void PrintTo(const PoseCase& c, std::ostream* os) { *os << c.name; }
 
 class IdentityFitPose : public testing::TestWithParam<PoseCase> {};
 
