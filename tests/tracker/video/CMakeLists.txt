@@ -1,10 +1,10 @@
-# Frame sources (CPU: files written here with OpenCV, image sequences, host buffers, bad input) and the
-# dlib landmark detector on engine renders of the reference head (vulkan).
+# Frame sources (CPU, also under ASan + UBSan): a video file written here with OpenCV, image sequences, host
+# buffers, bad input; and the dlib landmark detector on engine renders of the reference head (vulkan).
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs videoio)
 persona_add_test(video_frames_tests
   SOURCES frames_test.cpp
   LIBS persona::video persona::audio ${OpenCV_LIBS}
-  LABELS cpu)
+  LABELS cpu SANITIZE)
 target_include_directories(video_frames_tests SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 
 if(PERSONA_SANITIZE_ONLY OR NOT TARGET persona_reference_head_assets OR NOT TARGET persona_engine)
