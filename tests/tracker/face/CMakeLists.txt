@@ -8,11 +8,19 @@ persona_add_test(face_tests
   LABELS cpu)
 add_dependencies(face_tests persona_reference_head_assets)
 
-# The video path end to end on engine renders: dlib landmarks, identity fit, transfer, per-frame solve.
+# The video path end to end on engine renders: dlib landmarks, identity fit, transfer, per-frame solve,
+# and `persona track` on a folder of renders.
 if(TARGET persona_engine)
   persona_add_test(face_closed_loop_tests
     SOURCES closed_loop_test.cpp
     LIBS persona::face persona::video persona::engine
     LABELS vulkan)
   add_dependencies(face_closed_loop_tests persona_reference_head_assets)
+  target_link_libraries(face_closed_loop_tests PRIVATE nlohmann_json::nlohmann_json)
+  if(TARGET persona)
+    target_compile_definitions(face_closed_loop_tests PRIVATE PERSONA_CLI="$<TARGET_FILE:persona>")
+    add_dependencies(face_closed_loop_tests persona)
+  else()
+    target_compile_definitions(face_closed_loop_tests PRIVATE PERSONA_CLI="")
+  endif()
 endif()

@@ -7,11 +7,18 @@
 // device are required: their absence fails.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <algorithm>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
 
 #include <cmath>
 #include <cstdio>
 #include <numbers>
+
+#include <nlohmann/json.hpp>
 
 #include "persona/core/blendshapes.h"
 #include "persona/engine/engine.h"
@@ -164,6 +171,65 @@ TEST(ClosedLoopVideo, RecoversTheExpressionFromRenders) {
               frames, sum / frames, worst, sum_none / frames);
   EXPECT_LT(sum / frames, 3.9);
   EXPECT_LT(sum, sum_none);
+}
+
+// `persona track` on a folder of renders: a neutral start, then the jaw opening. Every frame has a face,
+// its landmarks, pose and 46 coefficients, at its time; the jaw coefficient follows the jaw. Measured:
+// jawOpen 0 on the neutral frames, then 0.07-0.49 for 0.2-0.7 shown (about 0.7 of it less 0.07: the
+// under-estimate of the end-to-end test). Bounds: below 0.05 on the first frame, and rising by more than
+// 0.15 from the fourth frame to the last.
+TEST(TrackCli, TracksAFolderOfRenders) {
+  Scene& s = scene();
+  ASSERT_TRUE(s.error.empty()) << s.error;
+  ASSERT_FALSE(std::string(PERSONA_CLI).empty()) << "the persona tool is not built";
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() /
+                                    ("persona_track_cli_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir / "frames");
+  const int frames = 10;
+  std::vector<double> jaw(frames);
+  for (int i = 0; i < frames; ++i) {
+    jaw[std::size_t(i)] = i < 3 ? 0.0 : 0.1 * (i - 2);
+    Eigen::VectorXd b = Eigen::VectorXd::Zero(46);
+    b[unit("jawOpen")] = jaw[std::size_t(i)];
+    PinholeCamera camera;
+    const VideoFrame f = render(b, 0, 0, 0.0, camera);
+    RenderedImage image;
+    image.width = std::uint32_t(f.width);
+    image.height = std::uint32_t(f.height);
+    image.rgba8.resize(std::size_t(f.width) * std::size_t(f.height) * 4, 255);
+    for (std::size_t p = 0; p < std::size_t(f.width) * std::size_t(f.height); ++p)
+      for (std::size_t c = 0; c < 3; ++c) image.rgba8[4 * p + c] = f.rgb[3 * p + c];
+    char name[32];
+    std::snprintf(name, sizeof name, "frame_%03d.png", i);
+    ASSERT_TRUE(write_png((dir / "frames" / name).string(), image).ok());
+  }
+  // The renders' camera: 30 degrees vertical at 4:3 is 39.2 degrees horizontal.
+  const std::string json = (dir / "track.json").string();
+  const std::string cmd = std::string("\"") + PERSONA_CLI + "\" --log-level warn track --video \"" +
+                          (dir / "frames").string() + "\" --fps 25 --fov 39.2 --out \"" + json + "\"";
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+  std::ifstream in(json);
+  ASSERT_TRUE(in.good());
+  const auto j = nlohmann::json::parse(in);
+  std::filesystem::remove_all(dir);
+  ASSERT_EQ(j.at("frames").size(), std::size_t(frames));
+  EXPECT_EQ(j.at("mode"), "video");
+  std::vector<double> solved;
+  for (int i = 0; i < frames; ++i) {
+    const auto& f = j["frames"][std::size_t(i)];
+    EXPECT_NEAR(f.at("t").get<double>(), i / 25.0, 1e-9);
+    EXPECT_GT(f.at("confidence").get<double>(), 0.5);
+    EXPECT_EQ(f.at("landmarks").size(), 68u);
+    EXPECT_EQ(f.at("coefficients").size(), 46u);
+    EXPECT_EQ(f.at("rotation").size(), 4u);
+    EXPECT_EQ(f.at("arkit").size(), kNumArkit);
+    solved.push_back(f["coefficients"][std::size_t(unit("jawOpen"))].get<double>());
+    std::printf("frame %d: jawOpen %.3f (shown %.2f), arkit jawOpen %.3f\n", i, solved.back(), jaw[std::size_t(i)],
+                f["arkit"]["jawOpen"].get<double>());
+  }
+  EXPECT_LT(solved[0], 0.05);
+  EXPECT_GT(solved[frames - 1], solved[3] + 0.15);
 }
 
 }  // namespace
