@@ -2,14 +2,14 @@
 // per frame (video mode: landmarks, the identity fit on the first frame with a face, deformation transfer,
 // the per-frame solve). Audio and joint modes are to follow. Output:
 //   {"fps", "mode", "frames": [{"t", "confidence", "landmarks": 68 x [x, y] pixels (empty without a face),
-//     "rotation": [w, x, y, z], "translation": [x, y, z], "coefficients": 46, "arkit": {name: weight}}]}
+//     "rotation": [w, x, y, z], "translation": [x, y, z] (FaceState's camera frame: x right, y up, z toward
+//     the viewer, metres; facing the camera is the identity), "coefficients": 46, "arkit": {name: weight}}]}
 // Pose and coefficients start at the first frame with a face and are held through frames without one.
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <optional>
 
-#include <Eigen/Geometry>
 #include <nlohmann/json.hpp>
 
 #include "command.h"
@@ -87,16 +87,12 @@ int run_track(const TrackOptions& o) {
       state = *solved;
     }
     if (solver) {
-      // The head's rotation from looking into the camera, in the model's frame (x the subject's left,
-      // y up, z out of the face), and its position in the camera's (x right, y down, z forward), metres.
-      const Eigen::Matrix3d facing = Eigen::Vector3d(1, -1, -1).asDiagonal();
-      const Eigen::Quaterniond q(facing.transpose() * state.pose.rotation);
-      f["rotation"] = {q.w(), q.x(), q.y(), q.z()};
-      f["translation"] = {state.pose.translation.x(), state.pose.translation.y(), state.pose.translation.z()};
-      std::array<float, kNumUnits> units{};
-      for (std::size_t i = 0; i < kNumUnits; ++i) units[i] = float(state.coefficients[Eigen::Index(i)]);
-      f["coefficients"] = units;
-      const auto arkit = units_to_arkit(units);
+      const FaceState face_state = face::to_face_state(state, frame.time_s, frames.size());
+      const auto& r = face_state.pose.rotation;  // x, y, z, w
+      f["rotation"] = {r[3], r[0], r[1], r[2]};
+      f["translation"] = face_state.pose.translation;
+      f["coefficients"] = face_state.units;
+      const auto arkit = face_state.arkit();
       nlohmann::json named = nlohmann::json::object();
       for (std::size_t i = 0; i < kNumArkit; ++i) named[std::string(arkit_names()[i])] = arkit[i];
       f["arkit"] = named;

@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <set>
 
+#include <Eigen/Geometry>
+
 #include "persona/tracker/box_solver.h"
 #include "pose_fit.h"
 
@@ -66,6 +68,23 @@ std::array<int, 68> FrameSolver::contour_update(const Eigen::VectorXf& shape, co
     }
   }
   return out;
+}
+
+FaceState to_face_state(const FrameState& state, double time_s, std::uint64_t frame) {
+  FaceState f;
+  f.time_s = time_s;
+  f.frame = frame;
+  for (std::size_t i = 0; i < kNumUnits && Eigen::Index(i) < state.coefficients.size(); ++i)
+    f.units[i] = float(state.coefficients[Eigen::Index(i)]);
+  // OpenCV's camera frame to FaceState's is diag(1, -1, -1); the same flip takes the model frame to the
+  // camera facing it, so the two cancel in the rotation.
+  const Eigen::Matrix3d flip = Eigen::Vector3d(1, -1, -1).asDiagonal();
+  const Eigen::Quaterniond q(flip * state.pose.rotation);
+  f.pose.rotation = {float(q.x()), float(q.y()), float(q.z()), float(q.w())};
+  const Eigen::Vector3d t = flip * state.pose.translation;
+  f.pose.translation = {float(t.x()), float(t.y()), float(t.z())};
+  f.has_pose = true;
+  return f;
 }
 
 FrameState FrameSolver::start_state(const RigidPose& pose) const {

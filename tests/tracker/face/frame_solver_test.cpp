@@ -163,6 +163,29 @@ TEST(FrameSolver, JointModeFillsWhatTheLandmarksCannotSee) {
   EXPECT_GE(joint->coefficients[unit("jawOpen")], video->coefficients[unit("jawOpen")] - 1e-9);
 }
 
+// FaceState's camera frame (x right, y up, z toward the viewer): facing the camera is the identity, a
+// turn to the subject's left is a positive rotation about y, the head in front of the camera is at -z.
+TEST(FrameSolver, FaceStateFrame) {
+  FrameState state;
+  state.pose = RigidPose::from_angles(0, 0, 0, Eigen::Vector3d(0.01, 0.02, 0.5));
+  state.coefficients[3] = 0.25;
+  FaceState f = to_face_state(state, 1.5, 7);
+  EXPECT_EQ(f.time_s, 1.5);
+  EXPECT_EQ(f.frame, 7u);
+  EXPECT_EQ(f.units[3], 0.25f);
+  EXPECT_TRUE(f.has_pose);
+  for (int i = 0; i < 3; ++i) EXPECT_NEAR(f.pose.rotation[std::size_t(i)], 0.0f, 1e-6f);
+  EXPECT_NEAR(f.pose.rotation[3], 1.0f, 1e-6f);
+  EXPECT_NEAR(f.pose.translation[0], 0.01f, 1e-6f);
+  EXPECT_NEAR(f.pose.translation[1], -0.02f, 1e-6f);
+  EXPECT_NEAR(f.pose.translation[2], -0.5f, 1e-6f);
+  state.pose = RigidPose::from_angles(30, 0, 0, Eigen::Vector3d(0, 0, 0.5));
+  f = to_face_state(state, 0, 0);
+  const float s = f.pose.rotation[3] < 0 ? -1.0f : 1.0f;  // q and -q are the same rotation
+  EXPECT_NEAR(s * f.pose.rotation[1], float(std::sin(15.0 * std::numbers::pi / 180.0)), 1e-6f);
+  EXPECT_NEAR(s * f.pose.rotation[3], float(std::cos(15.0 * std::numbers::pi / 180.0)), 1e-6f);
+}
+
 TEST(FrameSolver, BadInputIsAnError) {
   EXPECT_EQ(FrameSolver::create(model(), UserFace{Eigen::VectorXf::Zero(3), model().units}, kCamera).error().code,
             ErrorCode::invalid_argument);

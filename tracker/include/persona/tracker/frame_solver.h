@@ -13,6 +13,7 @@
 
 #include "persona/assets/face_model.h"
 #include "persona/core/error.h"
+#include "persona/core/face_state.h"
 #include "persona/tracker/face.h"
 #include "persona/tracker/landmarks.h"
 
@@ -47,6 +48,10 @@ struct FrameState {
   double energy = 0.0;  // E at the result
   int rounds = 0;       // alternations used
 };
+
+// The frame as the engine takes it: the coefficients, and the pose in FaceState's camera frame (x right,
+// y up, z toward the viewer), where a head looking into the camera has the identity rotation.
+FaceState to_face_state(const FrameState& state, double time_s, std::uint64_t frame);
 
 class FrameSolver {
  public:
