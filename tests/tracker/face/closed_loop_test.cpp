@@ -24,8 +24,11 @@
 #include "persona/engine/engine.h"
 #include "persona/engine/gltf_loader.h"
 #include "persona/engine/retarget.h"
+#include "persona/tracker/animation.h"
 #include "persona/tracker/frame_solver.h"
 #include "persona/tracker/landmarks.h"
+#include "persona/tracker/phoneme_map.h"
+#include "persona/tracker/synth.h"
 
 namespace persona::face {
 namespace {
@@ -171,6 +174,91 @@ TEST(ClosedLoopVideo, RecoversTheExpressionFromRenders) {
               frames, sum / frames, worst, sum_none / frames);
   EXPECT_LT(sum / frames, 3.9);
   EXPECT_LT(sum, sum_none);
+}
+
+// The paper's comparison in miniature: the head driven by the audio path's coefficients for a flite
+// utterance plus independent brow, blink and smile motion (so that the audio alone cannot be exact),
+// turned by the camera; audio-only (the audio path's output), video-only and joint (landmarks plus the
+// phoneme term M p^t at each frame's time) judged by the expression error. Measured over 43 frames:
+// audio 0.53 mm, video 2.93 mm, joint 1.86 mm (0.63 of video's); jawOpen off by 0.125 (video) and
+// 0.112 (joint). Audio wins here because the truth is mostly its own output, and video is weak on
+// these renders (ClosedLoopVideo). Bounds: every frame has a face; each mean within its measured
+// figure plus 0.5 mm; joint at most 0.8 of video (issue 9's goal).
+TEST(ClosedLoopJoint, AudioVideoAndJointOnAFliteUtterance) {
+  Scene& s = scene();
+  ASSERT_TRUE(s.error.empty()) << s.error;
+  auto detector = make_dlib_landmark_detector();
+  ASSERT_TRUE(detector.ok()) << detector.error().describe();
+  auto utterance = synth::synthesize("Bob made a map of the moon.", "slt");
+  ASSERT_TRUE(utterance.ok()) << utterance.error().describe();
+  Alignment alignment;
+  alignment.phones = utterance->phones;
+  auto map = animation::load_phoneme_map(std::string(PERSONA_ASSETS_DIR) + "/phoneme_map/phone_to_units.json");
+  ASSERT_TRUE(map.ok()) << map.error().describe();
+  animation::AnimationConfig config;
+  config.fps = 25.0;
+  auto audio = animation::animate(alignment, *map, config, utterance->duration());
+  ASSERT_TRUE(audio.ok()) << audio.error().describe();
+  auto coarticulator = animation::Coarticulator::create(alignment, config.coarticulation);
+  ASSERT_TRUE(coarticulator.ok());
+
+  PinholeCamera camera;
+  const VideoFrame neutral = render(Eigen::VectorXd::Zero(46), 0, 0, -0.04, camera);
+  auto lm0 = (*detector)->process(neutral);
+  ASSERT_TRUE(lm0.ok() && lm0->has_face());
+  auto fit = fit_identity(s.model, lm0->points, camera);
+  ASSERT_TRUE(fit.ok()) << fit.error().describe();
+  auto transfer = DeformationTransfer::create(s.model, fit->neutral);
+  ASSERT_TRUE(transfer.ok());
+  auto units = transfer->transfer_units();
+  ASSERT_TRUE(units.ok());
+  auto solver = FrameSolver::create(s.model, UserFace{fit->neutral, *units}, camera);
+  ASSERT_TRUE(solver.ok());
+  FrameState video_state = solver->start_state(fit->pose), joint_state = video_state;
+
+  const double two_pi = 2.0 * std::numbers::pi;
+  double sum_audio = 0, sum_video = 0, sum_joint = 0, sum_jaw_video = 0, sum_jaw_joint = 0;
+  const std::size_t frames = audio->size();
+  for (std::size_t i = 0; i < frames; ++i) {
+    const double t = (*audio)[i].time_s;
+    Eigen::VectorXd from_audio(46), truth(46);
+    for (Eigen::Index u = 0; u < 46; ++u) from_audio[u] = (*audio)[i].units[std::size_t(u)];
+    truth = from_audio;
+    truth[unit("browInnerUp")] += 0.5 * (1.0 - std::cos(two_pi * t / 1.2));
+    truth[unit("browOuterUp_L")] += 0.3 * (1.0 - std::cos(two_pi * t / 0.8));
+    truth[unit("browOuterUp_R")] += 0.3 * (1.0 - std::cos(two_pi * t / 0.8));
+    truth[unit("mouthSmile_L")] += 0.35 * (1.0 - std::cos(two_pi * t / 1.6));
+    truth[unit("mouthSmile_R")] += 0.35 * (1.0 - std::cos(two_pi * t / 1.6));
+    if (std::fmod(t, 0.9) < 0.12) truth[unit("eyeBlink_L")] = truth[unit("eyeBlink_R")] = 1.0;
+    truth = truth.cwiseMax(0.0).cwiseMin(1.0);
+    const float yaw = float(12.0 * std::sin(two_pi * t / 1.5)), pitch = float(5.0 * std::sin(two_pi * t / 1.1));
+    const VideoFrame frame = render(truth, yaw, pitch, t, camera);
+    auto lm = (*detector)->process(frame);
+    ASSERT_TRUE(lm.ok() && lm->has_face()) << "frame " << i;
+    const Eigen::VectorXd target = animation::phoneme_target(*map, coarticulator->weights(t)).head(46);
+    auto video = solver->solve(&lm->points, nullptr, video_state);
+    auto joint = solver->solve(&lm->points, &target, joint_state);
+    ASSERT_TRUE(video.ok() && joint.ok());
+    video_state = *video;
+    joint_state = *joint;
+    const Eigen::VectorXf shown = s.model.units * truth.cast<float>();
+    const double e_audio = field_error_mm(s.model, s.model.units * from_audio.cast<float>(), shown);
+    const double e_video = field_error_mm(s.model, *units * video_state.coefficients.cast<float>(), shown);
+    const double e_joint = field_error_mm(s.model, *units * joint_state.coefficients.cast<float>(), shown);
+    sum_audio += e_audio;
+    sum_video += e_video;
+    sum_joint += e_joint;
+    sum_jaw_video += std::abs(video_state.coefficients[unit("jawOpen")] - truth[unit("jawOpen")]);
+    sum_jaw_joint += std::abs(joint_state.coefficients[unit("jawOpen")] - truth[unit("jawOpen")]);
+  }
+  const double n = double(frames);
+  std::printf("\"%s\", %zu frames: expression error audio %.3f mm, video %.3f mm, joint %.3f mm; jawOpen off by "
+              "%.3f (video), %.3f (joint)\n", utterance->text.c_str(), frames, sum_audio / n, sum_video / n,
+              sum_joint / n, sum_jaw_video / n, sum_jaw_joint / n);
+  EXPECT_LT(sum_audio / n, 0.53 + 0.5);
+  EXPECT_LT(sum_video / n, 2.93 + 0.5);
+  EXPECT_LT(sum_joint / n, 1.86 + 0.5);
+  EXPECT_LE(sum_joint, 0.8 * sum_video);
 }
 
 // `persona track` on a folder of renders: a neutral start, then the jaw opening. Every frame has a face,
