@@ -1,0 +1,46 @@
+// Phones from speech audio through the speech stage (speech_support.h).
+#include "speech_support.h"
+
+#include <fstream>
+#include <sstream>
+
+#include "persona/core/log.h"
+#include "persona/tracker/audio.h"
+#include "persona/tracker/speech.h"
+
+namespace persona::cli {
+
+Result<Alignment> align_speech(const SpeechRequest& o, const std::string& command, double& duration) {
+  auto clip = load_audio(o.audio);
+  if (!clip) return clip.error();
+  duration = clip->duration();
+  std::string text = o.text;
+  if (!o.text_file.empty()) {
+    std::ifstream in(o.text_file, std::ios::binary);
+    if (!in) return Error{ErrorCode::not_found, "cannot open the text file", o.text_file};
+    std::ostringstream ss;
+    ss << in.rdbuf();
+    text = ss.str();
+  }
+  std::string mode = o.mode.empty() ? (text.empty() ? "recognize" : "transcript") : o.mode;
+  if (mode == "transcript" && text.empty())
+    return Error{ErrorCode::invalid_argument, "--mode transcript needs --text or --text-file", command};
+  auto engine = SpeechEngine::create();
+  if (!engine) return engine.error();
+  if (!o.speaker.empty()) {
+    auto profile = load_speaker_profile(o.speaker);
+    if (!profile) return profile.error();
+    if (auto set = engine->set_speaker(*profile); !set) return Error{set.error().code, set.error().message, o.speaker};
+  }
+  if (mode == "transcript") {
+    AlignReport report;
+    auto a = engine->align_transcript(clip.value(), text, &report);
+    if (a && report.used_recognition) log::warn("{}: the script does not match the audio; used recognition", command);
+    return a;
+  }
+  if (mode == "recognize") return engine->recognize(clip.value());
+  if (mode == "phones") return engine->decode_phones(clip.value());
+  return Error{ErrorCode::invalid_argument, "unknown --mode '" + mode + "' (transcript, recognize, phones)", command};
+}
+
+}  // namespace persona::cli

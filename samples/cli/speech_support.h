@@ -1,0 +1,22 @@
+#pragma once
+// Shared by `persona animate` and `persona track`: the timed phones of speech audio.
+#include <string>
+
+#include "persona/core/error.h"
+#include "persona/tracker/phones.h"
+
+namespace persona::cli {
+
+struct SpeechRequest {
+  std::string audio;      // speech audio (WAV, FLAC, Ogg, ...)
+  std::string text;       // the script, or empty
+  std::string text_file;  // ... read from a file
+  std::string mode;       // transcript (default with a script), recognize (default without), phones
+  std::string speaker;    // speaker profile, or empty
+};
+
+// Aligns the script to the audio (falling back to recognition when they do not match, with a warning
+// from `command`), or recognises; `duration` gets the audio's length in seconds.
+Result<Alignment> align_speech(const SpeechRequest& request, const std::string& command, double& duration);
+
+}  // namespace persona::cli
