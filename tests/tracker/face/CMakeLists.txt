@@ -13,7 +13,7 @@ add_dependencies(face_tests persona_reference_head_assets)
 if(TARGET persona_engine)
   persona_add_test(face_closed_loop_tests
     SOURCES closed_loop_test.cpp
-    LIBS persona::face persona::video persona::engine persona::animation persona::synth
+    LIBS persona::face persona::video persona::engine persona::animation persona::synth persona::audio
     LABELS vulkan)
   add_dependencies(face_closed_loop_tests persona_reference_head_assets)
   target_link_libraries(face_closed_loop_tests PRIVATE nlohmann_json::nlohmann_json)

@@ -25,6 +25,7 @@
 #include "persona/engine/gltf_loader.h"
 #include "persona/engine/retarget.h"
 #include "persona/tracker/animation.h"
+#include "persona/tracker/audio.h"
 #include "persona/tracker/frame_solver.h"
 #include "persona/tracker/landmarks.h"
 #include "persona/tracker/phoneme_map.h"
@@ -176,6 +177,19 @@ TEST(ClosedLoopVideo, RecoversTheExpressionFromRenders) {
   EXPECT_LT(sum, sum_none);
 }
 
+// The audio path's coefficients plus brow, blink and smile motion the speech does not explain.
+Eigen::VectorXd with_independent_motion(const Eigen::VectorXd& from_audio, double t) {
+  const double two_pi = 2.0 * std::numbers::pi;
+  Eigen::VectorXd truth = from_audio;
+  truth[unit("browInnerUp")] += 0.5 * (1.0 - std::cos(two_pi * t / 1.2));
+  truth[unit("browOuterUp_L")] += 0.3 * (1.0 - std::cos(two_pi * t / 0.8));
+  truth[unit("browOuterUp_R")] += 0.3 * (1.0 - std::cos(two_pi * t / 0.8));
+  truth[unit("mouthSmile_L")] += 0.35 * (1.0 - std::cos(two_pi * t / 1.6));
+  truth[unit("mouthSmile_R")] += 0.35 * (1.0 - std::cos(two_pi * t / 1.6));
+  if (std::fmod(t, 0.9) < 0.12) truth[unit("eyeBlink_L")] = truth[unit("eyeBlink_R")] = 1.0;
+  return truth.cwiseMax(0.0).cwiseMin(1.0);
+}
+
 // The paper's comparison in miniature: the head driven by the audio path's coefficients for a flite
 // utterance plus independent brow, blink and smile motion (so that the audio alone cannot be exact),
 // turned by the camera; audio-only (the audio path's output), video-only and joint (landmarks plus the
@@ -223,14 +237,7 @@ TEST(ClosedLoopJoint, AudioVideoAndJointOnAFliteUtterance) {
     const double t = (*audio)[i].time_s;
     Eigen::VectorXd from_audio(46), truth(46);
     for (Eigen::Index u = 0; u < 46; ++u) from_audio[u] = (*audio)[i].units[std::size_t(u)];
-    truth = from_audio;
-    truth[unit("browInnerUp")] += 0.5 * (1.0 - std::cos(two_pi * t / 1.2));
-    truth[unit("browOuterUp_L")] += 0.3 * (1.0 - std::cos(two_pi * t / 0.8));
-    truth[unit("browOuterUp_R")] += 0.3 * (1.0 - std::cos(two_pi * t / 0.8));
-    truth[unit("mouthSmile_L")] += 0.35 * (1.0 - std::cos(two_pi * t / 1.6));
-    truth[unit("mouthSmile_R")] += 0.35 * (1.0 - std::cos(two_pi * t / 1.6));
-    if (std::fmod(t, 0.9) < 0.12) truth[unit("eyeBlink_L")] = truth[unit("eyeBlink_R")] = 1.0;
-    truth = truth.cwiseMax(0.0).cwiseMin(1.0);
+    truth = with_independent_motion(from_audio, t);
     const float yaw = float(12.0 * std::sin(two_pi * t / 1.5)), pitch = float(5.0 * std::sin(two_pi * t / 1.1));
     const VideoFrame frame = render(truth, yaw, pitch, t, camera);
     auto lm = (*detector)->process(frame);
@@ -318,6 +325,87 @@ TEST(TrackCli, TracksAFolderOfRenders) {
   }
   EXPECT_LT(solved[0], 0.05);
   EXPECT_GT(solved[frames - 1], solved[3] + 0.15);
+}
+
+// `persona track` with speech: the renders of ClosedLoopJoint's sequence as a folder of images and the
+// utterance as a WAV file, in the three modes. Audio mode gives the audio path's own coefficients (what
+// `persona animate` computes on the same speech); joint mode is closer to the shown coefficients than
+// video mode. Measured (43 frames, mean over the 46 coefficients): video 0.249, joint 0.110; audio mode
+// within 2e-8 of animate. Bounds: audio mode within 1e-5 of animate; joint at most 0.6 of video.
+TEST(TrackCli, ModesWithSpeech) {
+  Scene& s = scene();
+  ASSERT_TRUE(s.error.empty()) << s.error;
+  ASSERT_FALSE(std::string(PERSONA_CLI).empty()) << "the persona tool is not built";
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() /
+                                    ("persona_track_speech_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir / "frames");
+  auto utterance = synth::synthesize("Bob made a map of the moon.", "slt");
+  ASSERT_TRUE(utterance.ok());
+  ASSERT_TRUE(save_wav(dir / "speech.wav", utterance->samples, utterance->sample_rate).ok());
+  Alignment alignment;
+  alignment.phones = utterance->phones;
+  auto map = animation::load_phoneme_map(std::string(PERSONA_ASSETS_DIR) + "/phoneme_map/phone_to_units.json");
+  ASSERT_TRUE(map.ok());
+  animation::AnimationConfig config;
+  config.fps = 25.0;
+  auto audio = animation::animate(alignment, *map, config, utterance->duration());
+  ASSERT_TRUE(audio.ok());
+  std::vector<Eigen::VectorXd> truth;
+  for (std::size_t i = 0; i < audio->size(); ++i) {
+    Eigen::VectorXd from_audio(46);
+    for (Eigen::Index u = 0; u < 46; ++u) from_audio[u] = (*audio)[i].units[std::size_t(u)];
+    // The first frame neutral: the identity fit's.
+    truth.push_back(i == 0 ? Eigen::VectorXd::Zero(46) : with_independent_motion(from_audio, (*audio)[i].time_s));
+    PinholeCamera camera;
+    const VideoFrame f = render(truth.back(), 0, 0, 0.0, camera);
+    RenderedImage image;
+    image.width = std::uint32_t(f.width);
+    image.height = std::uint32_t(f.height);
+    image.rgba8.resize(std::size_t(f.width) * std::size_t(f.height) * 4, 255);
+    for (std::size_t p = 0; p < std::size_t(f.width) * std::size_t(f.height); ++p)
+      for (std::size_t c = 0; c < 3; ++c) image.rgba8[4 * p + c] = f.rgb[3 * p + c];
+    char name[32];
+    std::snprintf(name, sizeof name, "frame_%03zu.png", i);
+    ASSERT_TRUE(write_png((dir / "frames" / name).string(), image).ok());
+  }
+  auto track = [&](const std::string& mode) {
+    const std::string json = (dir / (mode + ".json")).string();
+    const std::string cmd = std::string("\"") + PERSONA_CLI + "\" --log-level warn track --video \"" +
+                            (dir / "frames").string() + "\" --fps 25 --fov 39.2 --audio \"" +
+                            (dir / "speech.wav").string() + "\" --text \"Bob made a map of the moon.\" --mode " + mode +
+                            " --out \"" + json + "\"";
+    EXPECT_EQ(std::system(cmd.c_str()), 0) << cmd;
+    std::ifstream in(json);
+    return nlohmann::json::parse(in, nullptr, false);
+  };
+  const auto video = track("video"), joint = track("joint"), audio_mode = track("audio");
+  // `persona animate` on the same speech: the same alignment, so the same coefficients as audio mode.
+  const std::string animate_json = (dir / "animate.json").string();
+  const std::string animate_cmd = std::string("\"") + PERSONA_CLI + "\" --log-level warn animate --audio \"" +
+                                  (dir / "speech.wav").string() + "\" --text \"Bob made a map of the moon.\" --fps 25 --out \"" +
+                                  animate_json + "\"";
+  ASSERT_EQ(std::system(animate_cmd.c_str()), 0) << animate_cmd;
+  std::ifstream animate_in(animate_json);
+  const auto animated = nlohmann::json::parse(animate_in, nullptr, false);
+  std::filesystem::remove_all(dir);
+  ASSERT_FALSE(video.is_discarded() || joint.is_discarded() || audio_mode.is_discarded() || animated.is_discarded());
+  ASSERT_EQ(animated.at("frames").size(), audio_mode.at("frames").size());
+  ASSERT_EQ(joint.at("frames").size(), truth.size());
+  EXPECT_EQ(joint.at("mode"), "joint");
+  double video_err = 0, joint_err = 0, audio_diff = 0;
+  for (std::size_t i = 1; i < truth.size(); ++i)
+    for (Eigen::Index u = 0; u < 46; ++u) {
+      video_err += std::abs(video["frames"][i]["coefficients"][std::size_t(u)].get<double>() - truth[i][u]);
+      joint_err += std::abs(joint["frames"][i]["coefficients"][std::size_t(u)].get<double>() - truth[i][u]);
+      audio_diff = std::max(audio_diff, std::abs(audio_mode["frames"][i]["coefficients"][std::size_t(u)].get<double>() -
+                                                 animated["frames"][i]["units"][std::size_t(u)].get<double>()));
+    }
+  const double n = double(truth.size() - 1) * 46.0;
+  std::printf("track with speech, %zu frames: mean coefficient error video %.4f, joint %.4f; audio mode differs from "
+              "animate by %.2e at most\n", truth.size(), video_err / n, joint_err / n, audio_diff);
+  EXPECT_LT(audio_diff, 1e-5);
+  EXPECT_LT(joint_err, 0.6 * video_err);
 }
 
 }  // namespace
