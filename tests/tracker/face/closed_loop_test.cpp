@@ -7,8 +7,6 @@
 // device are required: their absence fails.
 #include <gtest/gtest.h>
 
-#include <unistd.h>
-
 #include <algorithm>
 #include <cstdlib>
 #include <filesystem>
@@ -30,6 +28,7 @@
 #include "persona/tracker/landmarks.h"
 #include "persona/tracker/phoneme_map.h"
 #include "persona/tracker/synth.h"
+#include "support/test_env.h"
 
 namespace persona::face {
 namespace {
@@ -124,6 +123,7 @@ double field_error_mm(const FaceModel& model, const Eigen::VectorXf& a, const Ei
 TEST(ClosedLoopVideo, RecoversTheExpressionFromRenders) {
   Scene& s = scene();
   ASSERT_TRUE(s.error.empty()) << s.error;
+  ASSERT_TRUE(test::installed(PERSONA_DLIB_LANDMARK_MODEL, "libdlib-data"));
   auto detector = make_dlib_landmark_detector();
   ASSERT_TRUE(detector.ok()) << detector.error().describe();
 
@@ -201,6 +201,7 @@ Eigen::VectorXd with_independent_motion(const Eigen::VectorXd& from_audio, doubl
 TEST(ClosedLoopJoint, AudioVideoAndJointOnAFliteUtterance) {
   Scene& s = scene();
   ASSERT_TRUE(s.error.empty()) << s.error;
+  ASSERT_TRUE(test::installed(PERSONA_DLIB_LANDMARK_MODEL, "libdlib-data"));
   auto detector = make_dlib_landmark_detector();
   ASSERT_TRUE(detector.ok()) << detector.error().describe();
   auto utterance = synth::synthesize("Bob made a map of the moon.", "slt");
@@ -277,9 +278,8 @@ TEST(TrackCli, TracksAFolderOfRenders) {
   Scene& s = scene();
   ASSERT_TRUE(s.error.empty()) << s.error;
   ASSERT_FALSE(std::string(PERSONA_CLI).empty()) << "the persona tool is not built";
-  const std::filesystem::path dir = std::filesystem::temp_directory_path() /
-                                    ("persona_track_cli_" + std::to_string(::getpid()));
-  std::filesystem::remove_all(dir);
+  const test::TempDir tmp;
+  const std::filesystem::path dir = tmp.path();
   std::filesystem::create_directories(dir / "frames");
   const int frames = 10;
   std::vector<double> jaw(frames);
@@ -307,7 +307,6 @@ TEST(TrackCli, TracksAFolderOfRenders) {
   std::ifstream in(json);
   ASSERT_TRUE(in.good());
   const auto j = nlohmann::json::parse(in);
-  std::filesystem::remove_all(dir);
   ASSERT_EQ(j.at("frames").size(), std::size_t(frames));
   EXPECT_EQ(j.at("mode"), "video");
   std::vector<double> solved;
@@ -336,9 +335,8 @@ TEST(TrackCli, ModesWithSpeech) {
   Scene& s = scene();
   ASSERT_TRUE(s.error.empty()) << s.error;
   ASSERT_FALSE(std::string(PERSONA_CLI).empty()) << "the persona tool is not built";
-  const std::filesystem::path dir = std::filesystem::temp_directory_path() /
-                                    ("persona_track_speech_" + std::to_string(::getpid()));
-  std::filesystem::remove_all(dir);
+  const test::TempDir tmp;
+  const std::filesystem::path dir = tmp.path();
   std::filesystem::create_directories(dir / "frames");
   auto utterance = synth::synthesize("Bob made a map of the moon.", "slt");
   ASSERT_TRUE(utterance.ok());
@@ -388,7 +386,6 @@ TEST(TrackCli, ModesWithSpeech) {
   ASSERT_EQ(std::system(animate_cmd.c_str()), 0) << animate_cmd;
   std::ifstream animate_in(animate_json);
   const auto animated = nlohmann::json::parse(animate_in, nullptr, false);
-  std::filesystem::remove_all(dir);
   ASSERT_FALSE(video.is_discarded() || joint.is_discarded() || audio_mode.is_discarded() || animated.is_discarded());
   ASSERT_EQ(animated.at("frames").size(), audio_mode.at("frames").size());
   ASSERT_EQ(joint.at("frames").size(), truth.size());

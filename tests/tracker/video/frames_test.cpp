@@ -2,7 +2,6 @@
 // format; and the bad input each must turn into an error, not a crash: corrupt, truncated and empty
 // files, a video without frames, a file without a video stream, absurd host-buffer sizes.
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
@@ -15,6 +14,7 @@
 
 #include "persona/tracker/audio.h"
 #include "persona/tracker/video.h"
+#include "support/test_env.h"
 
 namespace persona {
 namespace {
@@ -24,14 +24,6 @@ namespace fs = std::filesystem;
 // A folder of its own for each test, removed after it.
 class VideoFiles : public testing::Test {
  protected:
-  void SetUp() override {
-    const auto* info = testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::temp_directory_path() /
-           ("persona_video_" + std::string(info->name()) + "_" + std::to_string(::getpid()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
   fs::path path(const std::string& name) const { return dir_ / name; }
 
   // `frames` frames of 160x120 at 25 fps: a grey ramp with a bright square moving right by 4 px a frame.
@@ -50,7 +42,7 @@ class VideoFiles : public testing::Test {
     return image;
   }
 
-  fs::path dir_;
+  test::TempDir dir_;
 };
 
 // The colour of pixel (x, y) of a frame.

@@ -3,7 +3,6 @@
 // detection, against the annotated landmarks projected with each render's own matrices; a frame
 // without a face. The dlib model and a Vulkan device are required: their absence fails.
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
@@ -23,6 +22,7 @@
 #include "persona/engine/gltf_loader.h"
 #include "persona/engine/retarget.h"
 #include "persona/tracker/landmarks.h"
+#include "support/test_env.h"
 
 namespace persona {
 namespace {
@@ -138,8 +138,7 @@ dlib::array2d<unsigned char> grey_of(const VideoFrame& f) {
 // (offsets) and 3% (scale) of the measured means.
 TEST(LandmarkBoxMapping, MatchesTheDetectorsBoxes) {
   ASSERT_TRUE(renderer().error.empty()) << renderer().error;
-  ASSERT_TRUE(std::filesystem::exists(PERSONA_DLIB_LANDMARK_MODEL))
-      << "the dlib landmark model is missing: " << PERSONA_DLIB_LANDMARK_MODEL;
+  ASSERT_TRUE(test::installed(PERSONA_DLIB_LANDMARK_MODEL, "libdlib-data"));
   dlib::frontal_face_detector detector = dlib::get_frontal_face_detector();
   dlib::shape_predictor predictor;
   dlib::deserialize(PERSONA_DLIB_LANDMARK_MODEL) >> predictor;
@@ -378,8 +377,8 @@ TEST(DlibLandmarks, BadInputIsAnError) {
   ASSERT_FALSE(r.ok());
   EXPECT_EQ(r.error().code, ErrorCode::not_found);
   // A file that is not a shape predictor.
-  const std::filesystem::path junk = std::filesystem::temp_directory_path() /
-                                     ("persona_landmarks_junk_" + std::to_string(::getpid()) + ".dat");
+  const test::TempDir tmp;
+  const std::filesystem::path junk = tmp / "junk.dat";
   {
     std::ofstream out(junk, std::ios::binary);
     for (int i = 0; i < 4096; ++i) out.put(char((i * 37) & 0xff));
@@ -387,7 +386,6 @@ TEST(DlibLandmarks, BadInputIsAnError) {
   DlibLandmarkConfig not_a_model;
   not_a_model.model_path = junk.string();
   auto junk_result = make_dlib_landmark_detector(not_a_model);
-  std::filesystem::remove(junk);
   ASSERT_FALSE(junk_result.ok());
   EXPECT_EQ(junk_result.error().code, ErrorCode::invalid_data) << junk_result.error().describe();
   auto detector = make_detector();
