@@ -1,0 +1,81 @@
+// The closed loop (bench/closed_loop) on its first 60 frames (2 s): the reference head rendered with a
+// known identity and known coefficients, tracked back in the three modes. With a perfect detector
+// it checks the solver and the fusion; with dlib, the whole pipeline. Every figure is deterministic
+// here (seeded truth, lavapipe renders); the bounds are the measured figure plus the stated margin.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cstdio>
+#include <iostream>
+#include <string_view>
+
+#include "closed_loop.h"
+#include "persona/core/log.h"
+
+namespace persona::bench {
+namespace {
+
+// The engine inside the loop runs with validation on (PERSONA_VALIDATION=1 under CTest); its
+// messages reach the log as "vulkan validation: ..." and fail the test.
+class ClosedLoop : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    set_log_sink([this](LogLevel level, std::string_view msg) {
+      if (msg.find("vulkan validation:") != std::string_view::npos && level >= LogLevel::warn) ++validation_messages_;
+      if (level >= LogLevel::warn) std::cerr << msg << "\n";
+    });
+  }
+  void TearDown() override {
+    set_log_sink(nullptr);
+    EXPECT_EQ(validation_messages_.load(), 0) << "Vulkan validation messages (see the log above)";
+  }
+
+ private:
+  std::atomic<int> validation_messages_{0};
+};
+
+ClosedLoopResult run(bool exact) {
+  ClosedLoopConfig c;
+  c.max_frames = 60;
+  c.exact_landmarks = exact;
+  auto r = run_closed_loop(c);
+  EXPECT_TRUE(r.ok()) << r.error().describe();
+  if (!r) return {};
+  std::printf("%s landmarks, %d frames (%d with a face): identity %.2f mm; face audio %.3f video %.3f joint %.3f mm; "
+              "mouth audio %.3f video %.3f joint %.3f mm; video jitter %.3f mm (truth %.3f)\n",
+              exact ? "exact" : "dlib", r->frames, r->frames_with_face, r->identity_mm, r->audio.face, r->video.face,
+              r->joint.face, r->audio.mouth, r->video.mouth, r->joint.mouth, r->jitter_mm, r->truth_jitter_mm);
+  return *r;
+}
+
+TEST_F(ClosedLoop, WithAPerfectDetectorJointBeatsVideoBeatsAudio) {
+  const ClosedLoopResult r = run(true);
+  ASSERT_EQ(r.frames, 60);
+  EXPECT_EQ(r.frames_with_face, 60);
+  // Measured: identity 1.08 mm; face audio 1.386, video 1.016, joint 0.910 mm; mouth joint 0.915 vs
+  // video 1.089. The paper's order holds; bounds 10% above each figure.
+  EXPECT_LE(r.identity_mm, 1.2);
+  EXPECT_LE(r.audio.face, 1.52);
+  EXPECT_LE(r.video.face, 1.12);
+  EXPECT_LE(r.joint.face, 1.0);
+  EXPECT_LT(r.joint.face, r.video.face);
+  EXPECT_LT(r.video.face, r.audio.face);
+  EXPECT_LT(r.joint.mouth, r.video.mouth);
+}
+
+TEST_F(ClosedLoop, WithDlibEveryFrameIsTrackedAndJointBeatsVideo) {
+  const ClosedLoopResult r = run(false);
+  ASSERT_EQ(r.frames, 60);
+  EXPECT_EQ(r.frames_with_face, 60);
+  // Measured: identity 1.99 mm; face audio 2.139, video 5.175, joint 4.584 mm. dlib's landmarks on
+  // the rendered head (3-6% of the eye distance off, tests/assets) make video-only worse than
+  // audio-only here; the fusion must still improve on video. Bounds 10% above each figure.
+  EXPECT_LE(r.identity_mm, 2.2);
+  EXPECT_LE(r.audio.face, 2.36);
+  EXPECT_LE(r.video.face, 5.7);
+  EXPECT_LE(r.joint.face, 5.05);
+  EXPECT_LT(r.joint.face, r.video.face);
+}
+
+}  // namespace
+}  // namespace persona::bench
