@@ -510,7 +510,8 @@ TEST(Speech, TenMinutesKeepTimingToTheEnd) {
   EXPECT_NEAR(first->start, truth[1].start, 0.05);
   auto sc = test::score_boundaries(truth, hyp, 0.020);
   std::printf("10 min phone decoding, last repetition: %zu/%zu boundaries within 20 ms\n", sc.within, sc.boundaries);
-  EXPECT_GE(sc.share(), 0.5);
+  // Measured 27 of 28 (the first repetition's own share); a drift after minutes shows as several misses.
+  EXPECT_GE(sc.share(), 0.85);
 }
 
 
