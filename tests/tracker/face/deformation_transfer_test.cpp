@@ -8,18 +8,10 @@
 #include <random>
 
 #include "persona/tracker/face.h"
+#include "generated_model.h"
 
 namespace persona::face {
 namespace {
-
-const FaceModel& model() {
-  static const FaceModel m = [] {
-    auto r = load_face_model(std::string(PERSONA_ASSETS_BUILD_DIR) + "/face_model.bin");
-    if (!r) throw std::runtime_error(r.error().describe());
-    return std::move(r.value());
-  }();
-  return m;
-}
 
 double seconds_since(std::chrono::steady_clock::time_point t) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
@@ -106,13 +98,20 @@ TEST(DeformationTransfer, OntoAnotherIdentityGivesPlausibleDeltas) {
 }
 
 TEST(DeformationTransfer, BadInputIsAnError) {
-  EXPECT_EQ(DeformationTransfer::create(model(), Eigen::VectorXf::Zero(9)).error().code, ErrorCode::invalid_argument);
+  auto small = DeformationTransfer::create(model(), Eigen::VectorXf::Zero(9));
+  ASSERT_FALSE(small.ok());
+  EXPECT_EQ(small.error().code, ErrorCode::invalid_argument);
   Eigen::VectorXf nan = model().neutral;
+  ASSERT_GT(nan.size(), 4);
   nan[4] = std::numeric_limits<float>::quiet_NaN();
-  EXPECT_EQ(DeformationTransfer::create(model(), nan).error().code, ErrorCode::invalid_argument);
+  auto not_finite = DeformationTransfer::create(model(), nan);
+  ASSERT_FALSE(not_finite.ok());
+  EXPECT_EQ(not_finite.error().code, ErrorCode::invalid_argument);
   auto dt = DeformationTransfer::create(model(), model().neutral);
   ASSERT_TRUE(dt.ok());
-  EXPECT_EQ(dt->transfer_delta(Eigen::VectorXf::Zero(6)).error().code, ErrorCode::invalid_argument);
+  auto wrong_size = dt->transfer_delta(Eigen::VectorXf::Zero(6));
+  ASSERT_FALSE(wrong_size.ok());
+  EXPECT_EQ(wrong_size.error().code, ErrorCode::invalid_argument);
 }
 
 }  // namespace

@@ -10,18 +10,10 @@
 
 #include "persona/core/blendshapes.h"
 #include "persona/tracker/frame_solver.h"
+#include "generated_model.h"
 
 namespace persona::face {
 namespace {
-
-const FaceModel& model() {
-  static const FaceModel m = [] {
-    auto r = load_face_model(std::string(PERSONA_ASSETS_BUILD_DIR) + "/face_model.bin");
-    if (!r) throw std::runtime_error(r.error().describe());
-    return std::move(r.value());
-  }();
-  return m;
-}
 
 Eigen::Index unit(std::string_view name) {
   const auto names = unit_names();

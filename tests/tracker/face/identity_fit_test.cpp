@@ -11,18 +11,10 @@
 #include <Eigen/Geometry>
 
 #include "persona/tracker/face.h"
+#include "generated_model.h"
 
 namespace persona::face {
 namespace {
-
-const FaceModel& model() {
-  static const FaceModel m = [] {
-    auto r = load_face_model(std::string(PERSONA_ASSETS_BUILD_DIR) + "/face_model.bin");
-    if (!r) throw std::runtime_error(r.error().describe());
-    return std::move(r.value());
-  }();
-  return m;
-}
 
 // The known identity: every coefficient drawn from its prior (seeded), so about one standard
 // deviation per mode.
