@@ -1,0 +1,10 @@
+# bench_tracking: per-frame landmarks and solve, identity fit and deformation transfer on renders of
+# the reference head (results in docs/perf.md).
+add_executable(bench_tracking bench_tracking.cpp)
+target_link_libraries(bench_tracking PRIVATE persona::engine persona::reference_head persona::video persona::face
+                      PkgConfig::DLIB blas lapack)
+target_compile_definitions(bench_tracking PRIVATE
+  PERSONA_ASSETS_BUILD_DIR="${PROJECT_BINARY_DIR}/assets"
+  PERSONA_DLIB_LANDMARK_MODEL="${PERSONA_DLIB_LANDMARK_MODEL}")
+add_dependencies(bench_tracking persona_reference_head_assets)
+persona_target_defaults(bench_tracking)
