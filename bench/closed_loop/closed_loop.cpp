@@ -26,6 +26,7 @@
 #include "persona/tracker/phoneme_map.h"
 #include "persona/tracker/speech.h"
 #include "persona/tracker/synth.h"
+#include "persona/tracker/video.h"
 
 namespace persona::bench {
 namespace {
@@ -159,6 +160,12 @@ Eigen::VectorXf outside_span_displacement(const FaceModel& model, const FaceRegi
   return d;
 }
 
+Eigen::VectorXd units_of(const FaceState& s) {
+  Eigen::VectorXd b(static_cast<Eigen::Index>(kNumUnits));
+  for (std::size_t u = 0; u < kNumUnits; ++u) b[Eigen::Index(u)] = s.units[u];
+  return b;
+}
+
 struct Truth {
   std::vector<FaceState> frames;
   std::vector<float> yaw, pitch;
@@ -214,7 +221,8 @@ Result<ClosedLoopResult> run_closed_loop(const ClosedLoopConfig& config) {
     auto engine = require(Engine::create());
     const AvatarId id = require(engine->add_avatar(avatar));
     const ArkitBinding binding = bind_arkit(*avatar);
-    auto detector = require(make_dlib_landmark_detector());
+    std::unique_ptr<LandmarkDetector> detector;
+    if (!config.exact_landmarks) detector = require(make_dlib_landmark_detector());
     std::vector<std::optional<Landmarks68>> landmarks;
     std::optional<face::PinholeCamera> camera;
     Progress progress("closed loop: rendering and landmarks", truth.frames.size(), 2.0);
@@ -232,16 +240,13 @@ Result<ClosedLoopResult> run_closed_loop(const ClosedLoopConfig& config) {
         // The render's own intrinsics (a symmetric frustum): the tracker is told the true camera.
         camera = face::PinholeCamera{0.5 * image.projection[0][0] * image.width, 0.5 * image.width, 0.5 * image.height};
       }
-      VideoFrame frame;
-      frame.time_s = s.time_s;
-      frame.width = int(image.width);
-      frame.height = int(image.height);
-      frame.rgb.resize(std::size_t(frame.width) * std::size_t(frame.height) * 3);
-      for (std::size_t p = 0; p < std::size_t(frame.width) * std::size_t(frame.height); ++p)
-        for (int c = 0; c < 3; ++c) frame.rgb[3 * p + std::size_t(c)] = image.rgba8[4 * p + std::size_t(c)];
-      const FrameLandmarks found = require(detector->process(frame));
-      landmarks.push_back(found.has_face() ? std::optional<Landmarks68>(found.points) : std::nullopt);
-      if (config.exact_landmarks) {
+      if (!config.exact_landmarks) {
+        const VideoFrame frame = require(frame_from_host(
+            {image.rgba8.data(), image.rgba8.size(), int(image.width), int(image.height), 0, PixelFormat::rgba8},
+            s.time_s));
+        const FrameLandmarks found = require(detector->process(frame));
+        landmarks.push_back(found.has_face() ? std::optional<Landmarks68>(found.points) : std::nullopt);
+      } else {
         // A perfect detector: the true landmark vertices (jaw line for this view) projected with the
         // render's own camera, in the tracker's camera frame (x right, y down, z forward).
         face::RigidPose pose;
@@ -252,10 +257,9 @@ Result<ClosedLoopResult> run_closed_loop(const ClosedLoopConfig& config) {
         }
         pose.rotation = flip * pose.rotation;
         pose.translation = flip * pose.translation;
-        Eigen::VectorXf b(static_cast<Eigen::Index>(kNumUnits));
-        for (std::size_t u = 0; u < kNumUnits; ++u) b[Eigen::Index(u)] = s.units[u];
-        const Eigen::VectorXf shape = true_neutral + model.units * b;
-        landmarks.back() = face::project_vertices(shape, face::landmark_vertices_for_pose(model, shape, pose, *camera), pose, *camera);
+        const Eigen::VectorXf shape = true_neutral + model.units * units_of(s).cast<float>();
+        landmarks.push_back(
+            face::project_vertices(shape, face::landmark_vertices_for_pose(model, shape, pose, *camera), pose, *camera));
       }
       progress.step(i + 1);
     }
@@ -285,47 +289,39 @@ Result<ClosedLoopResult> run_closed_loop(const ClosedLoopConfig& config) {
     ErrorSum identity;
     identity.add(user_rest, true_rest, face);
     result.identity_mm = identity.mean(kRegions);
+    // What every mode is compared with and what the audio path says, once per frame.
+    std::vector<Eigen::VectorXd> real, heard;
+    for (const FaceState& s : truth.frames) {
+      real.push_back(true_rest + true_basis * units_of(s));
+      heard.push_back(animation::phoneme_target(map, coart.weights(s.time_s)).head(Eigen::Index(kNumUnits)));
+    }
+    // The mean length (mm) of the second difference of a sequence of face shapes, over its vertices.
+    auto jitter_of = [&](const std::vector<Eigen::VectorXd>& shapes) {
+      double sum = 0;
+      std::size_t n = 0;
+      for (std::size_t i = 1; i + 1 < shapes.size(); ++i) {
+        const Eigen::VectorXd d = shapes[i + 1] - 2.0 * shapes[i] + shapes[i - 1];
+        for (std::size_t v = 0; v < face.vertices.size(); ++v, ++n) sum += 1000.0 * d.segment<3>(3 * Eigen::Index(v)).norm();
+      }
+      return n ? sum / double(n) : 0.0;
+    };
     enum Mode { kAudio, kVideo, kJoint };
     for (Mode mode : {kAudio, kVideo, kJoint}) {
       ErrorSum err;
       face::FrameState state = solver.start_state(fit.pose);
-      std::vector<Eigen::VectorXd> recent, recent_truth;
-      double jitter = 0, truth_jitter = 0;
-      std::size_t jitter_n = 0;
+      std::vector<Eigen::VectorXd> video_track;  // kept for its jitter only
       for (std::size_t i = 0; i < truth.frames.size(); ++i) {
-        const FaceState& s = truth.frames[i];
-        const Eigen::VectorXd target =
-            animation::phoneme_target(map, coart.weights(s.time_s)).head(Eigen::Index(kNumUnits));
         const Landmarks68* seen = (mode != kAudio && landmarks[i]) ? &*landmarks[i] : nullptr;
-        const Eigen::VectorXd* heard = mode != kVideo ? &target : nullptr;
-        if (seen || heard) state = require(solver.solve(seen, heard, state));
-        Eigen::VectorXd b_true(static_cast<Eigen::Index>(kNumUnits));
-        for (std::size_t u = 0; u < kNumUnits; ++u) b_true[Eigen::Index(u)] = s.units[u];
-        const Eigen::VectorXd tracked = user_rest + user_basis * state.coefficients;
-        const Eigen::VectorXd real = true_rest + true_basis * b_true;
-        err.add(tracked, real, face);
-        if (mode == kVideo) {
-          recent.push_back(tracked);
-          recent_truth.push_back(real);
-          if (recent.size() == 3) {
-            const Eigen::VectorXd a = recent[2] - 2.0 * recent[1] + recent[0];
-            const Eigen::VectorXd b = recent_truth[2] - 2.0 * recent_truth[1] + recent_truth[0];
-            for (std::size_t v = 0; v < face.vertices.size(); ++v) {
-              jitter += 1000.0 * a.segment<3>(3 * Eigen::Index(v)).norm();
-              truth_jitter += 1000.0 * b.segment<3>(3 * Eigen::Index(v)).norm();
-              ++jitter_n;
-            }
-            recent.erase(recent.begin());
-            recent_truth.erase(recent_truth.begin());
-          }
-        }
+        const Eigen::VectorXd* target = mode != kVideo ? &heard[i] : nullptr;
+        if (seen || target) state = require(solver.solve(seen, target, state));
+        const Eigen::VectorXd shape = user_rest + user_basis * state.coefficients;
+        err.add(shape, real[i], face);
+        if (mode == kVideo) video_track.push_back(shape);
       }
       (mode == kAudio ? result.audio : mode == kVideo ? result.video : result.joint) = err.errors();
-      if (mode == kVideo && jitter_n) {
-        result.jitter_mm = jitter / double(jitter_n);
-        result.truth_jitter_mm = truth_jitter / double(jitter_n);
-      }
+      if (mode == kVideo) result.jitter_mm = jitter_of(video_track);
     }
+    result.truth_jitter_mm = jitter_of(real);
     result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return result;
   });

@@ -16,17 +16,24 @@
 namespace persona {
 namespace {
 
+// A frame of width x height RGB pixels and an OpenCV header over its pixels, for OpenCV to write into.
+VideoFrame packed_frame(int width, int height, double time_s, cv::Mat& pixels) {
+  VideoFrame f;
+  f.time_s = time_s;
+  f.width = width;
+  f.height = height;
+  f.rgb.resize(std::size_t(width) * std::size_t(height) * 3);
+  pixels = cv::Mat(height, width, CV_8UC3, f.rgb.data());
+  return f;
+}
+
 // Any 1-, 3- or 4-channel OpenCV image (BGR order, 8 or 16 bit) as packed RGB.
 VideoFrame to_frame(const cv::Mat& image, double time_s, const std::string& where) {
   cv::Mat eight = image;
   if (image.depth() == CV_16U) image.convertTo(eight, CV_8U, 1.0 / 257.0);
   else if (image.depth() != CV_8U) fail(ErrorCode::unsupported, "pixel depth other than 8 or 16 bit", where);
-  VideoFrame f;
-  f.time_s = time_s;
-  f.width = eight.cols;
-  f.height = eight.rows;
-  f.rgb.resize(std::size_t(eight.cols) * std::size_t(eight.rows) * 3);
-  cv::Mat out(eight.rows, eight.cols, CV_8UC3, f.rgb.data());
+  cv::Mat out;
+  VideoFrame f = packed_frame(eight.cols, eight.rows, time_s, out);
   switch (eight.channels()) {
     case 1: cv::cvtColor(eight, out, cv::COLOR_GRAY2RGB); break;
     case 3: cv::cvtColor(eight, out, cv::COLOR_BGR2RGB); break;
@@ -243,12 +250,8 @@ Result<VideoFrame> frame_from_host(const HostImage& image, double time_s) {
     const int type = bpp == 1 ? CV_8UC1 : bpp == 3 ? CV_8UC3 : CV_8UC4;
     // OpenCV does not write through this header; the const_cast only satisfies its constructor.
     cv::Mat src(image.height, image.width, type, const_cast<std::uint8_t*>(image.data), stride);
-    VideoFrame f;
-    f.time_s = time_s;
-    f.width = image.width;
-    f.height = image.height;
-    f.rgb.resize(std::size_t(image.width) * std::size_t(image.height) * 3);
-    cv::Mat out(image.height, image.width, CV_8UC3, f.rgb.data());
+    cv::Mat out;
+    VideoFrame f = packed_frame(image.width, image.height, time_s, out);
     switch (image.format) {
       case PixelFormat::rgb8: src.copyTo(out); break;
       case PixelFormat::bgr8: cv::cvtColor(src, out, cv::COLOR_BGR2RGB); break;

@@ -246,6 +246,10 @@ TEST(GltfLoader, CorruptedGlbNeverCrashes) {
   auto glb = test::to_glb(test::make_test_avatar({.grid = 3, .skinned = true}));
   ASSERT_TRUE(glb.ok());
   std::uint32_t state = 12345;
+  // persona's own checks name the object by its glTF path ("meshes[0].primitives[1]", "accessor 3");
+  // the JSON parser's and tinygltf's messages do not.
+  const std::regex persona_check(
+      R"((meshes|nodes|skins|accessors|bufferViews)\[[0-9]+\]|accessor [0-9]+ index|mesh [0-9]+ out of range)");
   int loaded = 0, failed = 0, validated = 0;
   for (int iter = 0; iter < 300; ++iter) {
     std::vector<std::uint8_t> bytes = *glb;
@@ -261,9 +265,7 @@ TEST(GltfLoader, CorruptedGlbNeverCrashes) {
       ++failed;
       EXPECT_FALSE(r.error().message.empty());
       EXPECT_NE(r.error().code, ErrorCode::internal) << r.error().describe();
-      // persona's own checks name the object by its glTF path ("meshes[0].primitives[1]", "accessor 3");
-      // the JSON parser's and tinygltf's messages do not.
-      if (std::regex_search(r.error().message, std::regex(R"((meshes|nodes|skins|accessors|bufferViews)\[[0-9]+\]|accessor [0-9]+ index|mesh [0-9]+ out of range)")))
+      if (std::regex_search(r.error().message, persona_check))
         ++validated;
     }
   }

@@ -196,8 +196,8 @@ Eigen::VectorXd with_independent_motion(const Eigen::VectorXd& from_audio, doubl
 // phoneme term M p^t at each frame's time) judged by the expression error. Measured over 43 frames:
 // audio 0.53 mm, video 2.93 mm, joint 1.86 mm (0.63 of video's); jawOpen off by 0.125 (video) and
 // 0.112 (joint). Audio wins here because the truth is mostly its own output, and video is weak on
-// these renders (ClosedLoopVideo). Bounds: every frame has a face; each mean within its measured
-// figure plus 0.5 mm; joint at most 0.8 of video (issue 9's goal).
+// these renders (ClosedLoopVideo). Bounds: every frame has a face; each mean within 15% of its
+// measured figure; joint at most 0.8 of video (issue 9's goal).
 TEST(ClosedLoopJoint, AudioVideoAndJointOnAFliteUtterance) {
   Scene& s = scene();
   ASSERT_TRUE(s.error.empty()) << s.error;
@@ -263,9 +263,10 @@ TEST(ClosedLoopJoint, AudioVideoAndJointOnAFliteUtterance) {
   std::printf("\"%s\", %zu frames: expression error audio %.3f mm, video %.3f mm, joint %.3f mm; jawOpen off by "
               "%.3f (video), %.3f (joint)\n", utterance->text.c_str(), frames, sum_audio / n, sum_video / n,
               sum_joint / n, sum_jaw_video / n, sum_jaw_joint / n);
-  EXPECT_LT(sum_audio / n, 0.53 + 0.5);
-  EXPECT_LT(sum_video / n, 2.93 + 0.5);
-  EXPECT_LT(sum_joint / n, 1.86 + 0.5);
+  // Deterministic here (seeded speech, lavapipe): 15% above each measured mean.
+  EXPECT_LT(sum_audio / n, 0.61);
+  EXPECT_LT(sum_video / n, 3.37);
+  EXPECT_LT(sum_joint / n, 2.14);
   EXPECT_LE(sum_joint, 0.8 * sum_video);
 }
 
