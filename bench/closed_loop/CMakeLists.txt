@@ -3,8 +3,8 @@
 add_library(persona_closed_loop closed_loop.cpp)
 add_library(persona::closed_loop ALIAS persona_closed_loop)
 target_include_directories(persona_closed_loop PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(persona_closed_loop PUBLIC persona::core
-                      PRIVATE persona::engine persona::asset persona::reference_head persona::face persona::video
+target_link_libraries(persona_closed_loop PUBLIC persona::core persona::face
+                      PRIVATE persona::engine persona::asset persona::reference_head persona::video
                               persona::speech persona::audio persona::animation persona::synth
                               Eigen3::Eigen nlohmann_json::nlohmann_json)
 target_compile_definitions(persona_closed_loop PRIVATE

@@ -269,12 +269,18 @@ Result<ClosedLoopResult> run_closed_loop(const ClosedLoopConfig& config) {
     if (!landmarks.front()) fail(ErrorCode::invalid_data, "no face in the first (neutral) frame");
 
     // The user's face from the first frame, the audio path from the speech.
-    const face::IdentityFit fit = require(face::fit_identity(model, *landmarks.front(), *camera));
+    const double landmark_error = config.landmark_error > 0 ? config.landmark_error
+                                  : config.exact_landmarks    ? kExactLandmarkError
+                                                              : face::kDlibLandmarkError;
+    face::IdentityFitConfig fit_config;
+    fit_config.landmark_error = landmark_error;
+    const face::IdentityFit fit = require(face::fit_identity(model, *landmarks.front(), *camera, fit_config));
     const face::DeformationTransfer transfer = require(face::DeformationTransfer::create(model, fit.neutral));
     face::UserFace user{fit.neutral, require(transfer.transfer_units())};
     face::FrameSolverConfig solver_config;
     solver_config.phoneme_weight = config.phoneme_weight;
     solver_config.smooth_weight = config.smooth_weight;
+    solver_config.landmark_error = landmark_error;
     const face::FrameSolver solver = require(face::FrameSolver::create(model, user, *camera, solver_config));
     SpeechEngine speech_engine = require(SpeechEngine::create());
     const AudioClip clip = require(convert_audio(speech.samples, speech.sample_rate, 1));
@@ -289,6 +295,7 @@ Result<ClosedLoopResult> run_closed_loop(const ClosedLoopConfig& config) {
     ErrorSum identity;
     identity.add(user_rest, true_rest, face);
     result.identity_mm = identity.mean(kRegions);
+    result.landmark_error = landmark_error;
     // What every mode is compared with and what the audio path says, once per frame.
     std::vector<Eigen::VectorXd> real, heard;
     for (const FaceState& s : truth.frames) {
@@ -351,6 +358,7 @@ std::string to_json(const ClosedLoopResult& r, const ClosedLoopConfig& c) {
                       {"landmarks", c.exact_landmarks ? "exact" : "dlib"},
                       {"phoneme_weight", c.phoneme_weight},
                       {"smooth_weight", c.smooth_weight},
+                      {"landmark_error", r.landmark_error},
                       {"seconds", rounded(r.seconds)}};
   return j.dump(2);
 }

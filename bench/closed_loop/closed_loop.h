@@ -10,6 +10,7 @@
 #include <string>
 
 #include "persona/core/error.h"
+#include "persona/tracker/face.h"
 
 namespace persona::bench {
 
@@ -23,12 +24,19 @@ struct ClosedLoopConfig {
   bool outside_span = false;     // add a smooth random displacement the identity basis cannot express
   double max_yaw_deg = 30.0, max_pitch_deg = 15.0;
   int max_frames = 0;  // 0: the whole utterance
-  // The tracker's weights (paper: 15 and 10; E_landmark in pixels^2, face::FrameSolverConfig).
+  // The tracker's weights (paper: 15 and 10) and the landmark error E_landmark is counted in, a share of
+  // the eye-corner distance (face.h), for the identity fit and the per-frame solve; 0: the detector's.
   double phoneme_weight = 15.0, smooth_weight = 10.0;
+  double landmark_error = 0.0;
   // Landmarks from a perfect detector (the true vertices projected) instead of dlib's: what the
   // solver achieves when the detector is not the limit.
   bool exact_landmarks = false;
 };
+
+// The perfect detector's landmark error: its points are exact, but the tracker's own landmark vertices
+// (the jaw line chosen from its current pose and shape) differ by a pixel or so at 640x480, 1% of the
+// eye-corner distance. dlib's is face::kDlibLandmarkError.
+inline constexpr double kExactLandmarkError = 0.01;
 
 struct RegionErrors {
   double face = 0, mouth = 0, eyes = 0, brows = 0;  // mean mm
@@ -37,6 +45,7 @@ struct RegionErrors {
 struct ClosedLoopResult {
   int frames = 0;
   int frames_with_face = 0;
+  double landmark_error = 0;  // the one the tracker used
   double identity_mm = 0;  // the fitted neutral against the true one, face region
   RegionErrors audio, video, joint;
   double jitter_mm = 0;        // video-only track: mean |second difference| of the face vertices

@@ -52,8 +52,8 @@ TEST_F(ClosedLoop, WithAPerfectDetectorJointBeatsVideoBeatsAudio) {
   const ClosedLoopResult r = run(true);
   ASSERT_EQ(r.frames, 60);
   EXPECT_EQ(r.frames_with_face, 60);
-  // Measured: identity 1.08 mm; face audio 1.386, video 1.016, joint 0.910 mm; mouth joint 0.915 vs
-  // video 1.089. The paper's order holds; bounds 10% above each figure.
+  // Landmark error kExactLandmarkError. Measured: identity 1.11 mm; face audio 1.415, video 1.018, joint
+  // 0.931 mm; mouth joint 0.932 vs video 1.090. The paper's order holds; bounds 8-10% above each figure.
   EXPECT_LE(r.identity_mm, 1.2);
   EXPECT_LE(r.audio.face, 1.52);
   EXPECT_LE(r.video.face, 1.12);
@@ -67,14 +67,17 @@ TEST_F(ClosedLoop, WithDlibEveryFrameIsTrackedAndJointBeatsVideo) {
   const ClosedLoopResult r = run(false);
   ASSERT_EQ(r.frames, 60);
   EXPECT_EQ(r.frames_with_face, 60);
-  // Measured: identity 1.99 mm; face audio 2.139, video 5.175, joint 4.584 mm. dlib's landmarks on
-  // the rendered head (3-6% of the eye distance off, tests/assets) make video-only worse than
-  // audio-only here; the fusion must still improve on video. Bounds 10% above each figure.
-  EXPECT_LE(r.identity_mm, 2.2);
-  EXPECT_LE(r.audio.face, 2.36);
-  EXPECT_LE(r.video.face, 5.7);
-  EXPECT_LE(r.joint.face, 5.05);
-  EXPECT_LT(r.joint.face, r.video.face);
+  // Landmark error face::kDlibLandmarkError. Measured: identity 1.66 mm; face audio 1.900, video 4.132,
+  // joint 3.098 mm (0.75 x video); mouth video 5.173, joint 3.952 mm (0.76 x). dlib's landmarks on the
+  // rendered head (3-6% of the eye distance off, tests/assets) make video-only worse than audio-only
+  // here; the fusion must improve on video by the goal (joint <= 0.8 x video). Its mouth goal
+  // (0.7 x) is not met; the bound guards the measured 0.76. Bounds 10% above each figure.
+  EXPECT_LE(r.identity_mm, 1.83);
+  EXPECT_LE(r.audio.face, 2.09);
+  EXPECT_LE(r.video.face, 4.55);
+  EXPECT_LE(r.joint.face, 3.41);
+  EXPECT_LE(r.joint.face, 0.8 * r.video.face);
+  EXPECT_LE(r.joint.mouth, 0.84 * r.video.mouth);
 }
 
 }  // namespace

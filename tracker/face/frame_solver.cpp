@@ -23,8 +23,10 @@ Result<FrameSolver> FrameSolver::create(const FaceModel& model, UserFace face, c
     return Error{ErrorCode::invalid_argument, "the user face is not finite", "frame solver"};
   if (!(camera.focal_px > 0))
     return Error{ErrorCode::invalid_argument, "the camera needs a positive focal length", "frame solver"};
-  if (config.phoneme_weight < 0 || config.smooth_weight < 0 || config.max_rounds < 1 || !(config.tolerance >= 0))
-    return Error{ErrorCode::invalid_argument, "negative weights or no rounds", "frame solver"};
+  if (config.phoneme_weight < 0 || config.smooth_weight < 0 || config.max_rounds < 1 || !(config.tolerance >= 0) ||
+      !(config.landmark_error > 0))
+    return Error{ErrorCode::invalid_argument, "negative weights, no rounds or a landmark error that is not positive",
+                 "frame solver"};
   FrameSolver s;
   s.landmarks_ = model.landmarks;
   s.contour_ = model.contour;
@@ -132,9 +134,13 @@ Result<FrameState> FrameSolver::solve(const Landmarks68* landmarks, const Eigen:
       }
     };
     update_shape();
+    // The landmark term's unit from the previous frame's pose: fixed through the frame, so that every
+    // round minimises the same energy.
+    const double precision =
+        landmark_precision(face_.neutral, landmarks_, previous.pose, camera_, config_.landmark_error);
     auto energy = [&] {
       const double rms = landmark_rms(shape, state.landmark_vertices, state.pose, camera_, observed);
-      double e = 68.0 * rms * rms + ws * (state.coefficients - previous.coefficients).squaredNorm();
+      double e = precision * 68.0 * rms * rms + ws * (state.coefficients - previous.coefficients).squaredNorm();
       if (phoneme_target) e += wp * (state.coefficients - *phoneme_target).squaredNorm();
       return e;
     };
@@ -144,7 +150,7 @@ Result<FrameState> FrameSolver::solve(const Landmarks68* landmarks, const Eigen:
       if (config_.update_contour) state.landmark_vertices = contour_update(shape, state.pose);
       fit_pose(shape, state.landmark_vertices, camera_, observed, config_.pose_steps, state.pose);
       for (int step = 0; step < config_.coefficient_steps; ++step) {
-        // The Gauss-Newton model in b' = b + delta: |r0 + J (b' - b)|^2 + w_p |b' - t|^2 + w_s |b' - b_prev|^2,
+        // The Gauss-Newton model in b' = b + delta: |r0 + J (b' - b)|^2 / sigma^2 + w_p |b' - t|^2 + w_s |b' - b_prev|^2,
         // as 1/2 b'^T H b' - g^T b' (halved).
         Eigen::Matrix<double, 136, 46> j;
         Eigen::Matrix<double, 136, 1> r0;
@@ -155,9 +161,9 @@ Result<FrameState> FrameSolver::solve(const Landmarks68* landmarks, const Eigen:
           r0.segment<2>(Eigen::Index(2 * k)) = camera_.project(p) - Eigen::Vector2d(observed[k].x, observed[k].y);
           j.middleRows<2>(Eigen::Index(2 * k)) = projection_jacobian(camera_, p) * state.pose.rotation * basis;
         }
-        Eigen::MatrixXd h = j.transpose() * j;
+        Eigen::MatrixXd h = precision * (j.transpose() * j);
         h.diagonal().array() += wp + ws;
-        Eigen::VectorXd g = ws * previous.coefficients - j.transpose() * (r0 - j * state.coefficients);
+        Eigen::VectorXd g = ws * previous.coefficients - precision * (j.transpose() * (r0 - j * state.coefficients));
         if (phoneme_target) g += wp * *phoneme_target;
         auto report = animation::solve_box_qp(h, g, state.coefficients, lo, hi, qp_options);
         if (!report) throw Exception(report.error());

@@ -1,4 +1,5 @@
-// The identity fit of paper section 4.2: E = sum_k |Pi(R F(alpha)_{v_k} + t) - p_k|^2 + w/2 alpha^T Lambda^-1 alpha,
+// The identity fit of paper section 4.2: E = sum_k |Pi(R F(alpha)_{v_k} + t) - p_k|^2 / sigma^2 + w/2 alpha^T Lambda^-1 alpha
+// (sigma: the detector's expected landmark error, face.h),
 // by coordinate descent between the rigid pose and the identity coefficients, the jaw-line vertices
 // v_0..v_16 re-chosen from the current pose each round.
 //
@@ -23,7 +24,8 @@ using namespace detail;
 
 // Gauss-Newton on the identity coefficients at a fixed pose; only the landmark vertices' rows matter.
 void fit_alpha(const FaceModel& model, const std::array<int, 68>& vertices, const RigidPose& pose,
-               const PinholeCamera& camera, const Landmarks68& landmarks, double w, int steps, Eigen::VectorXd& alpha) {
+               const PinholeCamera& camera, const Landmarks68& landmarks, double w, double precision, int steps,
+               Eigen::VectorXd& alpha) {
   const Eigen::Index kcount = model.identity.cols();
   const Eigen::VectorXd prior = (0.5 * w) * model.identity_variance.cast<double>().cwiseInverse();
   for (int step = 0; step < steps; ++step) {
@@ -36,8 +38,8 @@ void fit_alpha(const FaceModel& model, const std::array<int, 68>& vertices, cons
       const Eigen::Vector3d p = pose.rotation * x + pose.translation;
       const Eigen::Vector2d r = camera.project(p) - Eigen::Vector2d(landmarks[k].x, landmarks[k].y);
       const Eigen::MatrixXd j = projection_jacobian(camera, p) * pose.rotation * basis;  // 2 x K
-      h.noalias() += j.transpose() * j;
-      g.noalias() += j.transpose() * r;
+      h.noalias() += precision * (j.transpose() * j);
+      g.noalias() += precision * (j.transpose() * r);
     }
     const Eigen::VectorXd delta = -h.ldlt().solve(g);
     alpha += delta;
@@ -118,8 +120,9 @@ Result<IdentityFit> fit_identity(const FaceModel& model, const Landmarks68& land
   for (const glm::vec2& p : landmarks)
     if (!std::isfinite(p.x) || !std::isfinite(p.y))
       return Error{ErrorCode::invalid_argument, "a landmark is not finite", "identity fit"};
-  if (config.iterations < 1 || config.regularization < 0)
-    return Error{ErrorCode::invalid_argument, "iterations must be at least 1 and the regularisation not negative",
+  if (config.iterations < 1 || config.regularization < 0 || !(config.landmark_error > 0))
+    return Error{ErrorCode::invalid_argument,
+                 "iterations must be at least 1, the regularisation not negative and the landmark error positive",
                  "identity fit"};
   return capture([&] {
     check_model(model);
@@ -154,7 +157,9 @@ Result<IdentityFit> fit_identity(const FaceModel& model, const Landmarks68& land
         fit.landmark_vertices = landmark_vertices_for_pose(model, fit.neutral, fit.pose, camera);
         fit_pose(fit.neutral, fit.landmark_vertices, camera, landmarks, config.pose_steps, fit.pose);
       }
-      fit_alpha(model, fit.landmark_vertices, fit.pose, camera, landmarks, config.regularization,
+      const double precision =
+          landmark_precision(fit.neutral, fit.landmark_vertices, fit.pose, camera, config.landmark_error);
+      fit_alpha(model, fit.landmark_vertices, fit.pose, camera, landmarks, config.regularization, precision,
                 config.identity_steps, fit.alpha);
       fit.neutral = model.neutral + model.identity * fit.alpha.cast<float>();
       fit.rms_px_per_round.push_back(landmark_rms(fit.neutral, fit.landmark_vertices, fit.pose, camera, landmarks));

@@ -1,5 +1,6 @@
 #pragma once
 // What the identity fit and the per-frame solve share: projection derivatives and the rigid-pose update.
+#include <algorithm>
 #include <array>
 #include <cmath>
 
@@ -38,6 +39,16 @@ inline double landmark_rms(const Eigen::VectorXf& shape, const std::array<int, 6
     sum += (q - Eigen::Vector2d(landmarks[k].x, landmarks[k].y)).squaredNorm();
   }
   return std::sqrt(sum / 68.0);
+}
+
+// 1 / sigma^2 of E_landmark (face.h): sigma = landmark_error times the outer eye corners' distance in
+// pixels, the model's 3D distance at the corners' mean depth (it does not foreshorten with yaw).
+inline double landmark_precision(const Eigen::VectorXf& shape, const std::array<int, 68>& vertices,
+                                 const RigidPose& pose, const PinholeCamera& camera, double landmark_error) {
+  const Eigen::Vector3d a = vertex(shape, vertices[36]), b = vertex(shape, vertices[45]);
+  const double depth = 0.5 * (pose.rotation.row(2).dot(a + b)) + pose.translation.z();
+  const double sigma = landmark_error * camera.focal_px * (a - b).norm() / std::max(depth, 1e-6);
+  return 1.0 / std::max(sigma * sigma, 1e-12);
 }
 
 // Gauss-Newton (Levenberg-Marquardt damped) on the six pose parameters, rotation updated on the left.

@@ -113,13 +113,13 @@ double field_error_mm(const FaceModel& model, const Eigen::VectorXf& a, const Ei
   return 1000.0 * sum / n;
 }
 
-// Measured: the identity fit leaves 2.6 px rms on the neutral render (its neutral 1.07 mm from the
-// rendered mean head); over the 20 frames the recovered expression is 3.36 mm off on average (worst 5.6),
-// hardly better than showing no expression (3.44 mm): the landmark residual stays at 2.6-4.3 px, about
-// dlib's own error on these renders, and jawOpen comes out at half its value (0.28 for 0.60). Running
-// all 30 rounds or dropping the smooth term changes it by under 0.2 mm, so it is the landmarks, not the
-// solve: video alone is weak here, which is what the joint mode is for. Bounds: every frame has a face;
-// mean error at most 3.9 mm (measured 3.36 plus 0.5) and no worse than showing no expression.
+// Measured (landmark error face::kDlibLandmarkError): the identity fit leaves 2.8 px rms on the neutral
+// render (its neutral 0.37 mm from the rendered mean head); over the 20 frames the recovered expression
+// is 2.49 mm off on average (worst 5.0), against 3.44 mm for showing no expression: the landmark
+// residual stays at 3-4.8 px, about dlib's own error on these renders, and jawOpen comes out at half its
+// value (0.29 for 0.60). It is the landmarks, not the solve: video alone is weak here, which is what
+// the joint mode is for. (With E_landmark in pixels^2 the mean was 3.36 mm.) Bounds: every frame has a
+// face; mean error at most 2.86 mm (measured plus 15%) and no worse than showing no expression.
 TEST(ClosedLoopVideo, RecoversTheExpressionFromRenders) {
   Scene& s = scene();
   ASSERT_TRUE(s.error.empty()) << s.error;
@@ -173,7 +173,7 @@ TEST(ClosedLoopVideo, RecoversTheExpressionFromRenders) {
   }
   std::printf("video mode on %d renders: expression error mean %.3f mm, worst %.3f mm (no expression: %.3f mm)\n",
               frames, sum / frames, worst, sum_none / frames);
-  EXPECT_LT(sum / frames, 3.9);
+  EXPECT_LT(sum / frames, 2.86);
   EXPECT_LT(sum, sum_none);
 }
 
@@ -194,8 +194,8 @@ Eigen::VectorXd with_independent_motion(const Eigen::VectorXd& from_audio, doubl
 // utterance plus independent brow, blink and smile motion (so that the audio alone cannot be exact),
 // turned by the camera; audio-only (the audio path's output), video-only and joint (landmarks plus the
 // phoneme term M p^t at each frame's time) judged by the expression error. Measured over 43 frames:
-// audio 0.53 mm, video 2.93 mm, joint 1.86 mm (0.63 of video's); jawOpen off by 0.125 (video) and
-// 0.112 (joint). Audio wins here because the truth is mostly its own output, and video is weak on
+// audio 0.53 mm, video 2.06 mm, joint 1.22 mm (0.59 of video's); jawOpen off by 0.110 (video) and
+// 0.076 (joint). Audio wins here because the truth is mostly its own output, and video is weak on
 // these renders (ClosedLoopVideo). Bounds: every frame has a face; each mean within 15% of its
 // measured figure; joint at most 0.8 of video (issue 9's goal).
 TEST(ClosedLoopJoint, AudioVideoAndJointOnAFliteUtterance) {
@@ -265,8 +265,8 @@ TEST(ClosedLoopJoint, AudioVideoAndJointOnAFliteUtterance) {
               sum_joint / n, sum_jaw_video / n, sum_jaw_joint / n);
   // Deterministic here (seeded speech, lavapipe): 15% above each measured mean.
   EXPECT_LT(sum_audio / n, 0.61);
-  EXPECT_LT(sum_video / n, 3.37);
-  EXPECT_LT(sum_joint / n, 2.14);
+  EXPECT_LT(sum_video / n, 2.37);
+  EXPECT_LT(sum_joint / n, 1.40);
   EXPECT_LE(sum_joint, 0.8 * sum_video);
 }
 

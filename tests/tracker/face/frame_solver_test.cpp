@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cstdio>
 #include <numbers>
+#include <random>
 
 #include "persona/core/blendshapes.h"
 #include "persona/tracker/frame_solver.h"
@@ -24,7 +25,13 @@ Eigen::Index unit(std::string_view name) {
 
 const PinholeCamera kCamera = PinholeCamera::for_frame(640, 480);
 
-FrameSolver make_solver(const FrameSolverConfig& config = {}) {
+FrameSolverConfig synthetic() {
+  FrameSolverConfig c;
+  c.landmark_error = kSyntheticLandmarkError;
+  return c;
+}
+
+FrameSolver make_solver(const FrameSolverConfig& config = synthetic()) {
   auto s = FrameSolver::create(model(), UserFace{model().neutral, model().units}, kCamera, config);
   EXPECT_TRUE(s.ok()) << s.error().describe();
   return std::move(s.value());
@@ -155,6 +162,40 @@ TEST(FrameSolver, JointModeFillsWhatTheLandmarksCannotSee) {
   EXPECT_GE(joint->coefficients[unit("jawOpen")], video->coefficients[unit("jawOpen")] - 1e-9);
 }
 
+// E_landmark counts in the detector's expected error, a share of the face's size in the image, so the
+// same face seen twice as large (twice the focal length, on a frame twice the size) with its landmark
+// noise twice as large gives the same solve: the paper's weights do not depend on the resolution.
+TEST(FrameSolver, TheWeightsDoNotDependOnTheFaceSize) {
+  const RigidPose pose = RigidPose::from_angles(10, 5, 0, Eigen::Vector3d(0, 0, 0.55));
+  const Eigen::VectorXd truth = expression(0.4);
+  Landmarks68 small = landmarks_of(truth, pose);
+  std::mt19937 rng(7);
+  std::normal_distribution<float> noise(0.0f, 1.5f);
+  for (glm::vec2& p : small) p += glm::vec2(noise(rng), noise(rng));
+  Landmarks68 large = small;
+  for (glm::vec2& p : large) p *= 2.0f;
+  PinholeCamera large_camera = kCamera;
+  large_camera.focal_px *= 2;
+  large_camera.cx *= 2;
+  large_camera.cy *= 2;
+  FrameSolverConfig config;  // dlib's landmark error: the phoneme and smooth terms count
+  auto small_solver = FrameSolver::create(model(), UserFace{model().neutral, model().units}, kCamera, config);
+  auto large_solver = FrameSolver::create(model(), UserFace{model().neutral, model().units}, large_camera, config);
+  ASSERT_TRUE(small_solver.ok() && large_solver.ok());
+  Eigen::VectorXd target = truth;
+  target[unit("jawOpen")] += 0.3;
+  auto a = small_solver->solve(&small, &target, small_solver->start_state(pose));
+  auto b = large_solver->solve(&large, &target, large_solver->start_state(pose));
+  ASSERT_TRUE(a.ok() && b.ok());
+  EXPECT_LT((a->coefficients - b->coefficients).cwiseAbs().maxCoeff(), 1e-6);
+  EXPECT_LT(rotation_error_deg(a->pose.rotation, b->pose.rotation), 1e-4);
+  EXPECT_NEAR(2.0 * a->rms_px, b->rms_px, 1e-6 * b->rms_px);
+  // And the phoneme term does pull: the jaw lies between what the landmarks and the audio say.
+  auto video = small_solver->solve(&small, nullptr, small_solver->start_state(pose));
+  ASSERT_TRUE(video.ok());
+  EXPECT_GT(a->coefficients[unit("jawOpen")], video->coefficients[unit("jawOpen")] + 0.01);
+}
+
 // FaceState's camera frame (x right, y up, z toward the viewer): facing the camera is the identity, a
 // turn to the subject's left is a positive rotation about y, the head in front of the camera is at -z.
 TEST(FrameSolver, FaceStateFrame) {
@@ -184,6 +225,10 @@ TEST(FrameSolver, BadInputIsAnError) {
   PinholeCamera no_focal = kCamera;
   no_focal.focal_px = 0;
   EXPECT_EQ(FrameSolver::create(model(), UserFace{model().neutral, model().units}, no_focal).error().code,
+            ErrorCode::invalid_argument);
+  FrameSolverConfig no_error;
+  no_error.landmark_error = 0;
+  EXPECT_EQ(FrameSolver::create(model(), UserFace{model().neutral, model().units}, kCamera, no_error).error().code,
             ErrorCode::invalid_argument);
   const FrameSolver solver = make_solver();
   const FrameState start = solver.start_state(RigidPose{});

@@ -18,6 +18,12 @@ namespace {
 
 // The known identity: every coefficient drawn from its prior (seeded), so about one standard
 // deviation per mode.
+IdentityFitConfig synthetic() {
+  IdentityFitConfig c;
+  c.landmark_error = kSyntheticLandmarkError;
+  return c;
+}
+
 Eigen::VectorXd true_alpha() {
   std::mt19937 rng(2024);
   std::normal_distribution<double> n01;
@@ -111,7 +117,7 @@ class IdentityFitPose : public testing::TestWithParam<PoseCase> {};
 TEST_P(IdentityFitPose, RecoversTheIdentity) {
   const PoseCase& c = GetParam();
   const Scene s = make_scene(c.yaw, c.pitch);
-  auto fit = fit_identity(model(), s.landmarks, s.camera);
+  auto fit = fit_identity(model(), s.landmarks, s.camera, synthetic());
   ASSERT_TRUE(fit.ok()) << fit.error().describe();
   const FaceError err = face_error(fit->neutral, s.truth), mean_err = face_error(model().neutral, s.truth);
   const double rot = rotation_error_deg(fit->pose.rotation, s.pose.rotation);
@@ -138,7 +144,7 @@ INSTANTIATE_TEST_SUITE_P(Poses, IdentityFitPose,
 // the mean face clearly.
 TEST(IdentityFit, ToleratesPixelNoise) {
   const Scene s = make_scene(20, 10, 1.0);
-  auto fit = fit_identity(model(), s.landmarks, s.camera);
+  auto fit = fit_identity(model(), s.landmarks, s.camera, synthetic());
   ASSERT_TRUE(fit.ok()) << fit.error().describe();
   const FaceError err = face_error(fit->neutral, s.truth), mean_err = face_error(model().neutral, s.truth);
   std::printf("1 px noise: face error %.3f mm aligned (mean face %.3f), %.3f mm as fitted; rms %.3f px\n",
@@ -152,9 +158,9 @@ TEST(IdentityFit, ToleratesPixelNoise) {
 // re-chooses those vertices; without it the fit has to bend the identity to explain the silhouette.
 TEST(IdentityFit, ContourUpdateFollowsTheSilhouette) {
   const Scene s = make_scene(30, 0);
-  IdentityFitConfig fixed;
+  IdentityFitConfig fixed = synthetic();
   fixed.update_contour = false;
-  auto with = fit_identity(model(), s.landmarks, s.camera);
+  auto with = fit_identity(model(), s.landmarks, s.camera, synthetic());
   auto without = fit_identity(model(), s.landmarks, s.camera, fixed);
   ASSERT_TRUE(with.ok() && without.ok());
   const FaceError err_with = face_error(with->neutral, s.truth), err_without = face_error(without->neutral, s.truth);
@@ -176,11 +182,11 @@ TEST(IdentityFit, ContourUpdateFollowsTheSilhouette) {
 // is 709 and 415 mm for 550. Bound: the aligned error at most 1.4 times the right camera's.
 TEST(IdentityFit, AWrongFocalLengthCostsLittleShape) {
   const Scene s = make_scene(20, 5);
-  auto right = fit_identity(model(), s.landmarks, s.camera);
+  auto right = fit_identity(model(), s.landmarks, s.camera, synthetic());
   ASSERT_TRUE(right.ok());
   const double right_mm = face_error(right->neutral, s.truth).aligned_mm;
   for (double fov : {45.0, 75.0}) {
-    auto wrong = fit_identity(model(), s.landmarks, PinholeCamera::for_frame(640, 480, fov));
+    auto wrong = fit_identity(model(), s.landmarks, PinholeCamera::for_frame(640, 480, fov), synthetic());
     ASSERT_TRUE(wrong.ok());
     const double wrong_mm = face_error(wrong->neutral, s.truth).aligned_mm;
     std::printf("fitted with %.0f degrees for 60: %.3f mm aligned (right camera %.3f mm), %.3f px, depth %.0f mm "

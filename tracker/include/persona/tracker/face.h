@@ -47,9 +47,22 @@ struct RigidPose {
   static RigidPose from_angles(double yaw_deg, double pitch_deg, double roll_deg, const Eigen::Vector3d& translation);
 };
 
+// The unit of every landmark term. A detector's landmarks are off by an amount that grows with the face's
+// size in the image, so reprojection errors are counted in the detector's expected error,
+//   E_landmark = sum_k |proj_k - p_k|^2 / sigma^2,   sigma = landmark_error * d,
+// with d the distance in pixels between the outer eye corners (landmarks 36 and 45) of the model at the
+// current depth (so it does not shrink when the head turns). In that unit a prior weighs the same on a
+// face 100 or 400 pixels wide, and the paper's weights say what a prior says: w/2 |alpha / sd|^2 on the
+// identity, w_p |b - M p|^2 on the coefficients.
+// The default is dlib's 68-point model's: Kazemi and Sullivan (2014) report a mean error of 0.049 of the
+// inter-ocular distance on HELEN; on renders of the reference head its per-view means are 0.028-0.058 of
+// the eye-corner distance (tests/assets/reference_head_dlib_test.cpp). A detector of its own says its own.
+inline constexpr double kDlibLandmarkError = 0.05;
+
 struct IdentityFitConfig {
   int iterations = 3;             // coordinate-descent rounds (the paper's 3)
-  double regularization = 5.0;    // the paper's w: E = sum |proj - p|^2 (px^2) + w * 1/2 sum alpha_k^2 / variance_k
+  double regularization = 5.0;    // the paper's w: E = E_landmark + w * 1/2 sum alpha_k^2 / variance_k
+  double landmark_error = kDlibLandmarkError;  // sigma of E_landmark, a share of the eye-corner distance
   bool update_contour = true;     // re-choose the jaw-line vertices from the current pose each round
   int pose_steps = 15;            // Gauss-Newton steps of each pose update
   int identity_steps = 3;         // Gauss-Newton steps of each identity update (projection is nonlinear)

@@ -4,8 +4,8 @@
 //   E = E_landmark + w_p |b - M p|^2 + w_s |b - b_prev|^2,   b in [0, 1]^46,
 // by coordinate descent between the rigid pose (Gauss-Newton) and the coefficients (the Gauss-Newton
 // model of E in b, a box-constrained quadratic, by persona::animation::solve_box_qp), warm-started
-// from the previous frame. E_landmark is in pixels^2, so the paper's weights (15 and 10) count for less
-// the larger the face is in the image.
+// from the previous frame. E_landmark counts reprojection errors in the detector's expected error
+// (face.h), so the weights mean the same on a face of any size.
 #include <array>
 #include <vector>
 
@@ -28,6 +28,7 @@ struct UserFace {
 struct FrameSolverConfig {
   double phoneme_weight = 15.0;  // the paper's w_p
   double smooth_weight = 10.0;   // the paper's w_s
+  double landmark_error = kDlibLandmarkError;  // sigma of E_landmark, a share of the eye-corner distance
   // Pose / coefficient alternations per frame: until the energy falls by less than `tolerance` (relative)
   // in a round, at most `max_rounds`. Coordinate descent converges slowly here (the pose and the
   // expression trade against each other: pitch against jaw and brows): the paper's 3 rounds leave a
