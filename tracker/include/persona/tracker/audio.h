@@ -1,6 +1,7 @@
 #pragma once
-// Audio in: any file libsndfile reads (WAV, FLAC, Ogg, ...), any rate, channel count and sample type,
-// converted to what the speech stage wants (16 kHz mono); and voice activity, to split long audio at pauses.
+// Audio in: any file libsndfile reads (WAV, FLAC, Ogg, ...) or the audio track of a video file, any rate,
+// channel count and sample type, converted to what the speech stage wants (16 kHz mono); and voice
+// activity, to split long audio at pauses.
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
@@ -32,6 +33,12 @@ struct AudioClip {
 // memory stays bounded by the output. Errors: not_found (no such file), invalid_data (empty, truncated,
 // not audio, no samples).
 Result<AudioClip> load_audio(const std::filesystem::path& path);
+
+// The first audio stream of a video file (mp4, mpg, avi, webm ...: anything libavformat opens), decoded
+// with libavcodec and converted like load_audio. Its time 0 is the video stream's: a track that starts
+// later is preceded by silence, one that starts earlier loses its head. Errors: not_found (no such
+// file, or the file has no audio stream), invalid_data (not a media file, corrupt, nothing decodes).
+Result<AudioClip> load_video_audio(const std::filesystem::path& path);
 
 // The same conversion for samples a host already holds (interleaved, any rate).
 Result<AudioClip> convert_audio(std::span<const float> interleaved, int rate, int channels);
