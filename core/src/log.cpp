@@ -102,7 +102,8 @@ Progress::Progress(std::string_view what, std::size_t total, double min_interval
 void Progress::step(std::size_t done) {
   using clock = std::chrono::steady_clock;
   double now = std::chrono::duration<double>(clock::now().time_since_epoch()).count();
-  bool edge = done == 0 || done >= total_;
+  // The last step is done == total; a total that was an estimate and fell short logs throttled.
+  bool edge = done == 0 || done == total_;
   if (!edge && now - last_s_ < min_interval_s_) return;
   last_s_ = now;
   log::info("{}: {}/{}", what_, done, total_);

@@ -83,6 +83,10 @@ class VideoFileSource final : public FrameSource {
   double fps() const override { return fps_; }
   int width() const override { return width_; }
   int height() const override { return height_; }
+  std::size_t frame_count() const override {
+    const double n = capture_.get(cv::CAP_PROP_FRAME_COUNT);
+    return std::isfinite(n) && n > 0.0 ? std::size_t(n) : 0;
+  }
 
  private:
   // One frame; OpenCV may throw on a broken stream, which ends it.
@@ -153,6 +157,7 @@ class ImageSequenceSource final : public FrameSource {
   double fps() const override { return fps_; }
   int width() const override { return width_; }
   int height() const override { return height_; }
+  std::size_t frame_count() const override { return files_.size(); }
 
  private:
   std::vector<std::filesystem::path> files_;

@@ -34,6 +34,9 @@ class FrameSource {
   virtual double fps() const = 0;
   virtual int width() const = 0;
   virtual int height() const = 0;
+  // How many frames the source expects to give (a file's container may only estimate it); 0 when it
+  // does not say. For progress reports, not for loop bounds.
+  virtual std::size_t frame_count() const { return 0; }
 };
 
 // A video file. Opening decodes the first frame, so that a file OpenCV cannot decode is an error here

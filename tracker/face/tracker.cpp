@@ -1,0 +1,88 @@
+// The per-frame pipeline (tracker.h): landmarks -> identity fit on the first face -> deformation
+// transfer -> per-frame solve -> FaceState.
+#include "persona/tracker/tracker.h"
+
+#include <cmath>
+
+#include "persona/core/log.h"
+
+namespace persona::face {
+
+Result<PhonemeTargets> PhonemeTargets::create(const Alignment& alignment, const animation::PhonemeMap& map,
+                                              double audio_duration_s) {
+  if (!std::isfinite(audio_duration_s) || audio_duration_s < 0.0)
+    return Error{ErrorCode::invalid_argument, "the audio's duration must be finite and non-negative", "PhonemeTargets"};
+  auto coarticulator = animation::Coarticulator::create(alignment);
+  if (!coarticulator) return coarticulator.error();
+  return PhonemeTargets(std::move(*coarticulator), map, audio_duration_s);
+}
+
+std::optional<Eigen::VectorXd> PhonemeTargets::at(double time_s) const {
+  if (time_s > duration_s_) return std::nullopt;
+  return Eigen::VectorXd(animation::phoneme_target(map_, coarticulator_.weights(time_s)).head(46));
+}
+
+Result<Tracker> Tracker::create(const FaceModel& model, std::unique_ptr<LandmarkDetector> detector, int width,
+                                int height, const TrackerConfig& config) {
+  if (width <= 0 || height <= 0) return Error{ErrorCode::invalid_argument, "the frame size must be positive", "Tracker"};
+  const PinholeCamera camera = PinholeCamera::for_frame(width, height, config.horizontal_fov_deg);
+  Tracker tracker(model, std::move(detector), width, height, camera, config);
+  if (tracker.audio_mode()) {
+    // No identity to fit: the generic face, facing the camera.
+    auto solver = FrameSolver::create(model, UserFace{model.neutral, model.units}, camera, config.solver);
+    if (!solver) return solver.error();
+    tracker.solver_.emplace(std::move(*solver));
+    tracker.state_ = tracker.solver_->start_state(RigidPose{});
+  }
+  return tracker;
+}
+
+Result<void> Tracker::start_from_neutral(const Landmarks68& points, double time_s) {
+  auto fit = fit_identity(*model_, points, camera_);
+  if (!fit) return fit.error();
+  auto transfer = DeformationTransfer::create(*model_, fit->neutral);
+  if (!transfer) return transfer.error();
+  auto units = transfer->transfer_units();
+  if (!units) return units.error();
+  auto solver = FrameSolver::create(*model_, UserFace{fit->neutral, std::move(*units)}, camera_, config_.solver);
+  if (!solver) return solver.error();
+  solver_.emplace(std::move(*solver));
+  state_ = solver_->start_state(fit->pose);
+  log::info("track: identity fitted at {:.3f} s ({:.2f} px rms)", time_s, fit->rms_px);
+  return {};
+}
+
+Result<TrackedFrame> Tracker::track(const VideoFrame& frame, const Eigen::VectorXd* phoneme_target) {
+  if (frame.width != width_ || frame.height != height_)
+    return Error{ErrorCode::invalid_argument,
+                 "a " + std::to_string(frame.width) + "x" + std::to_string(frame.height) + " frame in a " +
+                     std::to_string(width_) + "x" + std::to_string(height_) + " track",
+                 "Tracker"};
+  TrackedFrame out;
+  out.time_s = frame.time_s;
+  if (detector_) {
+    auto landmarks = detector_->process(frame);
+    if (!landmarks) return landmarks.error();
+    out.landmarks = std::move(*landmarks);
+  }
+  out.landmarks.time_s = frame.time_s;
+  const bool has_face = out.landmarks.has_face();
+  // The first frame with a face is taken as neutral: the user's identity and blendshapes.
+  if (has_face && !solver_)
+    if (auto started = start_from_neutral(out.landmarks.points, frame.time_s); !started) return started.error();
+  // Without a face (or in audio mode) the speech alone moves the face; with neither the state is held.
+  if (solver_ && (has_face || phoneme_target)) {
+    auto solved = solver_->solve(has_face ? &out.landmarks.points : nullptr, phoneme_target, state_);
+    if (!solved) return solved.error();
+    state_ = std::move(*solved);
+    out.used_phonemes = phoneme_target != nullptr;
+  }
+  if (solver_) {
+    out.face = to_face_state(state_, frame.time_s, frames_);
+    out.solved = state_;
+  }
+  ++frames_;
+  return out;
+}
+
+}  // namespace persona::face
