@@ -5,7 +5,6 @@
 #include <sstream>
 
 #include "persona/core/log.h"
-#include "persona/tracker/audio.h"
 #include "persona/tracker/speech.h"
 
 namespace persona::cli {
@@ -14,6 +13,10 @@ Result<Alignment> align_speech(const SpeechRequest& o, const std::string& comman
   auto clip = load_audio(o.audio);
   if (!clip) return clip.error();
   duration = clip->duration();
+  return align_speech(o, *clip, command);
+}
+
+Result<Alignment> align_speech(const SpeechRequest& o, const AudioClip& clip, const std::string& command) {
   std::string text = o.text;
   if (!o.text_file.empty()) {
     std::ifstream in(o.text_file, std::ios::binary);
@@ -34,12 +37,12 @@ Result<Alignment> align_speech(const SpeechRequest& o, const std::string& comman
   }
   if (mode == "transcript") {
     AlignReport report;
-    auto a = engine->align_transcript(clip.value(), text, &report);
+    auto a = engine->align_transcript(clip, text, &report);
     if (a && report.used_recognition) log::warn("{}: the script does not match the audio; used recognition", command);
     return a;
   }
-  if (mode == "recognize") return engine->recognize(clip.value());
-  if (mode == "phones") return engine->decode_phones(clip.value());
+  if (mode == "recognize") return engine->recognize(clip);
+  if (mode == "phones") return engine->decode_phones(clip);
   return Error{ErrorCode::invalid_argument, "unknown --mode '" + mode + "' (transcript, recognize, phones)", command};
 }
 

@@ -3,6 +3,7 @@
 #include <string>
 
 #include "persona/core/error.h"
+#include "persona/tracker/audio.h"
 #include "persona/tracker/phones.h"
 
 namespace persona::cli {
@@ -18,5 +19,7 @@ struct SpeechRequest {
 // Aligns the script to the audio (falling back to recognition when they do not match, with a warning
 // from `command`), or recognises; `duration` gets the audio's length in seconds.
 Result<Alignment> align_speech(const SpeechRequest& request, const std::string& command, double& duration);
+// The same for audio already loaded (request.audio is not read): a video's own audio track.
+Result<Alignment> align_speech(const SpeechRequest& request, const AudioClip& clip, const std::string& command);
 
 }  // namespace persona::cli

@@ -1,27 +1,26 @@
 // persona track: a face video (and its speech) -> head pose, 46 unit coefficients, ARKit weights, landmarks
-// and confidence per frame. Video mode: landmarks, the identity fit on the first frame with a face,
-// deformation transfer, the per-frame solve. Joint mode (the default with --audio) adds the phoneme term
-// M p^t at each frame's time; audio mode uses the speech alone (no landmarks, the pose held). Output:
-//   {"fps", "mode", "frames": [{"t", "confidence", "landmarks": 68 x [x, y] pixels (empty without a face),
-//     "rotation": [w, x, y, z], "translation": [x, y, z] (FaceState's camera frame: x right, y up, z toward
-//     the viewer, metres; facing the camera is the identity), "coefficients": 46, "arkit": {name: weight}}]}
-// Pose and coefficients start at the first frame with a face and are held through frames without one.
-#include <cmath>
+// and confidence per frame (face::Tracker), written as JSON or CSV (track_output.h) and optionally as a
+// video of the input beside the avatar (track_render.h). The speech is --audio, else the video's own
+// audio track. Joint mode (the default with speech) adds the phoneme term M p^t at each frame's time;
+// frames past the end of the audio are solved from the video alone, and audio past the last frame is
+// not used. Audio mode uses the speech alone (no landmarks, the pose held). Pose and coefficients start
+// at the first frame with a face and are held through frames without one.
+#include <unistd.h>
+
+#include <atomic>
 #include <filesystem>
-#include <fstream>
 #include <optional>
 
-#include <nlohmann/json.hpp>
-
 #include "command.h"
+#include "render_support.h"
 #include "speech_support.h"
+#include "track_output.h"
+#include "track_render.h"
 #include "persona/assets/face_model.h"
-#include "persona/core/blendshapes.h"
 #include "persona/core/log.h"
-#include "persona/tracker/animation.h"
-#include "persona/tracker/frame_solver.h"
-#include "persona/tracker/landmarks.h"
+#include "persona/tracker/audio.h"
 #include "persona/tracker/phoneme_map.h"
+#include "persona/tracker/tracker.h"
 #include "persona/tracker/video.h"
 
 namespace persona::cli {
@@ -30,8 +29,10 @@ namespace {
 struct TrackOptions {
   std::string video;
   std::string out;
+  std::string render_out;
+  std::string avatar;
   double fps = 25.0;  // for a folder of images
-  std::string mode;   // joint (default with --audio), video (default without), audio
+  std::string mode;   // joint (default with speech), video (default without), audio
   SpeechRequest speech;
   std::string phoneme_map = std::string(PERSONA_ASSETS_DIR) + "/phoneme_map/phone_to_units.json";
   double w_phoneme = 15.0;
@@ -45,118 +46,147 @@ int fail_with(const Error& e) {
   return exit_code_for(e);
 }
 
-double round_ms(double t) { return std::round(t * 1000.0) / 1000.0; }
+// A WAV file of the speech for ffmpeg to mux, removed when done.
+class TemporaryWav {
+ public:
+  static Result<TemporaryWav> write(const AudioClip& clip) {
+    static std::atomic<int> count{0};
+    TemporaryWav wav;
+    wav.path_ = std::filesystem::temp_directory_path() /
+                ("persona_track_" + std::to_string(::getpid()) + "_" + std::to_string(count++) + ".wav");
+    if (auto saved = save_wav(wav.path_, clip.samples, clip.sample_rate); !saved) return saved.error();
+    return wav;
+  }
+  TemporaryWav(TemporaryWav&& o) noexcept : path_(std::move(o.path_)) { o.path_.clear(); }
+  TemporaryWav(const TemporaryWav&) = delete;
+  TemporaryWav& operator=(const TemporaryWav&) = delete;
+  TemporaryWav& operator=(TemporaryWav&&) = delete;
+  ~TemporaryWav() {
+    std::error_code ec;
+    if (!path_.empty()) std::filesystem::remove(path_, ec);
+  }
+  const std::filesystem::path& path() const { return path_; }
+
+ private:
+  TemporaryWav() = default;
+  std::filesystem::path path_;
+};
+
+// The speech: --audio, else the video's own track (a folder of images has none). Nothing when there is
+// no speech and none is needed; an error when the mode asked for needs it.
+Result<std::optional<AudioClip>> load_speech(const TrackOptions& o, bool from_folder) {
+  if (!o.speech.audio.empty()) {
+    auto clip = load_audio(o.speech.audio);
+    if (!clip) return clip.error();
+    return std::optional<AudioClip>(std::move(*clip));
+  }
+  const bool needed = o.mode == "joint" || o.mode == "audio";
+  if (from_folder) {
+    if (needed) return Error{ErrorCode::invalid_argument, "--mode " + o.mode + " needs --audio (a folder of images has no sound)", "track"};
+    return std::optional<AudioClip>();
+  }
+  if (o.mode == "video" && o.render_out.empty()) return std::optional<AudioClip>();  // not used
+  auto own = load_video_audio(o.video);
+  if (own) return std::optional<AudioClip>(std::move(*own));
+  if (own.error().code == ErrorCode::not_found) {
+    if (needed) return Error{ErrorCode::invalid_argument, "--mode " + o.mode + " needs speech: the video has no audio track; give --audio", o.video};
+    log::info("track: {} has no audio track: video mode{}", o.video,
+              o.speech.text.empty() && o.speech.text_file.empty() ? "" : " (the script is not used)");
+    return std::optional<AudioClip>();
+  }
+  if (o.mode == "video") {
+    log::warn("track: the video's audio track is not used ({}); --render-out is silent", own.error().describe());
+    return std::optional<AudioClip>();
+  }
+  return own.error();
+}
 
 int run_track(const TrackOptions& o) {
-  if (o.out.size() < 5 || o.out.substr(o.out.size() - 5) != ".json")
-    return fail_with(Error{ErrorCode::invalid_argument, "--out must end in .json", o.out});
-  const std::string mode = o.mode.empty() ? (o.speech.audio.empty() ? "video" : "joint") : o.mode;
-  if (mode != "video" && o.speech.audio.empty())
-    return fail_with(Error{ErrorCode::invalid_argument, "--mode " + mode + " needs --audio", "track"});
+  if (!is_track_output(o.out)) return fail_with(Error{ErrorCode::invalid_argument, "--out must end in .json or .csv", o.out});
+  std::error_code ec;
+  const bool from_folder = std::filesystem::is_directory(o.video, ec);
+  auto source = from_folder ? open_image_sequence(o.video, o.fps) : open_video_file(o.video);
+  if (!source) return fail_with(source.error());
+  const double fps = (*source)->fps() > 0.0 ? (*source)->fps() : o.fps;
+
+  auto speech = load_speech(o, from_folder);
+  if (!speech) return fail_with(speech.error());
+  const std::optional<AudioClip>& audio = *speech;
+  const std::string mode = o.mode.empty() ? (audio ? "joint" : "video") : o.mode;
+
   // The phoneme term's target at any time, from the speech's timed phones.
-  std::optional<animation::PhonemeMap> map;
-  std::optional<animation::Coarticulator> coarticulator;
+  std::optional<face::PhonemeTargets> targets;
   if (mode != "video") {
-    double duration = 0;
-    auto alignment = align_speech(o.speech, "track", duration);
+    auto alignment = align_speech(o.speech, *audio, "track");
     if (!alignment) return fail_with(alignment.error());
-    auto m = animation::load_phoneme_map(o.phoneme_map);
-    if (!m) return fail_with(m.error());
-    map = std::move(*m);
-    auto c = animation::Coarticulator::create(*alignment);
-    if (!c) return fail_with(c.error());
-    coarticulator = std::move(*c);
+    auto map = animation::load_phoneme_map(o.phoneme_map);
+    if (!map) return fail_with(map.error());
+    auto t = face::PhonemeTargets::create(*alignment, *map, audio->duration());
+    if (!t) return fail_with(t.error());
+    targets.emplace(std::move(*t));
   }
   auto model = load_face_model(o.face_model);
   if (!model) return fail_with(model.error());
-  std::error_code ec;
-  auto source = std::filesystem::is_directory(o.video, ec) ? open_image_sequence(o.video, o.fps) : open_video_file(o.video);
-  if (!source) return fail_with(source.error());
   std::unique_ptr<LandmarkDetector> detector;
   if (mode != "audio") {
     auto d = make_dlib_landmark_detector();
     if (!d) return fail_with(d.error());
     detector = std::move(*d);
   }
-  const face::PinholeCamera camera = face::PinholeCamera::for_frame((*source)->width(), (*source)->height(), o.fov_deg);
+  face::TrackerConfig config;
+  config.solver.phoneme_weight = o.w_phoneme;
+  config.solver.smooth_weight = o.w_smooth;
+  config.horizontal_fov_deg = o.fov_deg;
+  auto tracker = face::Tracker::create(*model, std::move(detector), (*source)->width(), (*source)->height(), config);
+  if (!tracker) return fail_with(tracker.error());
 
-  face::FrameSolverConfig solver_config;
-  solver_config.phoneme_weight = o.w_phoneme;
-  solver_config.smooth_weight = o.w_smooth;
-  std::optional<face::FrameSolver> solver;
-  face::FrameState state;
-  if (mode == "audio") {
-    // No identity to fit: the generic face, facing the camera.
-    auto created = face::FrameSolver::create(*model, face::UserFace{model->neutral, model->units}, camera, solver_config);
-    if (!created) return fail_with(created.error());
-    solver.emplace(std::move(*created));
-    state = solver->start_state(face::RigidPose{});
+  std::optional<TemporaryWav> wav;
+  std::optional<TrackRenderer> renderer;
+  if (!o.render_out.empty()) {
+    if (audio) {
+      auto w = TemporaryWav::write(*audio);
+      if (!w) return fail_with(w.error());
+      wav.emplace(std::move(*w));
+    }
+    auto r = TrackRenderer::open(o.render_out, o.avatar.empty() ? default_avatar_path() : o.avatar,
+                                 (*source)->width(), (*source)->height(), fps, wav ? wav->path() : std::filesystem::path());
+    if (!r) return fail_with(r.error());
+    renderer.emplace(std::move(*r));
   }
-  nlohmann::json frames = nlohmann::json::array();
+
+  std::vector<TrackRecord> records;
   int with_face = 0;
+  double last_time = 0.0;
+  bool told_audio_ended = false;
+  Progress progress(renderer ? "track: frames tracked and rendered" : "track: frames tracked", (*source)->frame_count(), 2.0);
   for (;;) {
     auto next = (*source)->next();
     if (!next) return fail_with(next.error());
     if (!next->has_value()) break;
     const VideoFrame& frame = **next;
-    Eigen::VectorXd target;
-    if (coarticulator) target = animation::phoneme_target(*map, coarticulator->weights(frame.time_s)).head(46);
-    const Eigen::VectorXd* phonemes = coarticulator ? &target : nullptr;
-    auto lm = mode == "audio" ? Result<FrameLandmarks>(FrameLandmarks{}) : detector->process(frame);
-    if (!lm) return fail_with(lm.error());
-    lm->time_s = frame.time_s;
-    nlohmann::json f;
-    f["t"] = round_ms(frame.time_s);
-    f["confidence"] = lm->confidence;
-    f["landmarks"] = nlohmann::json::array();
-    if (lm->has_face()) {
-      ++with_face;
-      for (const glm::vec2& p : lm->points) f["landmarks"].push_back({p.x, p.y});
-      if (!solver) {
-        // The first frame with a face is taken as neutral: the user's identity and blendshapes.
-        auto fit = face::fit_identity(*model, lm->points, camera);
-        if (!fit) return fail_with(fit.error());
-        auto transfer = face::DeformationTransfer::create(*model, fit->neutral);
-        if (!transfer) return fail_with(transfer.error());
-        auto units = transfer->transfer_units();
-        if (!units) return fail_with(units.error());
-        auto created = face::FrameSolver::create(*model, face::UserFace{fit->neutral, *units}, camera, solver_config);
-        if (!created) return fail_with(created.error());
-        solver.emplace(std::move(*created));
-        state = solver->start_state(fit->pose);
-        log::info("track: identity fitted at {:.3f} s ({:.2f} px rms)", frame.time_s, fit->rms_px);
-      }
-      auto solved = solver->solve(&lm->points, phonemes, state);
-      if (!solved) return fail_with(solved.error());
-      state = *solved;
-    } else if (solver && phonemes) {
-      // No face in this frame (or audio mode): the speech alone moves the face.
-      auto solved = solver->solve(nullptr, phonemes, state);
-      if (!solved) return fail_with(solved.error());
-      state = *solved;
+    const std::optional<Eigen::VectorXd> target = targets ? targets->at(frame.time_s) : std::nullopt;
+    if (targets && !target && !told_audio_ended) {
+      told_audio_ended = true;
+      log::info("track: the audio ends at {:.3f} s: the frames from {:.3f} s on are tracked {}", audio->duration(),
+                frame.time_s, mode == "audio" ? "as held (no speech, no video)" : "from the video alone");
     }
-    if (solver) {
-      const FaceState face_state = face::to_face_state(state, frame.time_s, frames.size());
-      const auto& r = face_state.pose.rotation;  // x, y, z, w
-      f["rotation"] = {r[3], r[0], r[1], r[2]};
-      f["translation"] = face_state.pose.translation;
-      f["coefficients"] = face_state.units;
-      const auto arkit = face_state.arkit();
-      nlohmann::json named = nlohmann::json::object();
-      for (std::size_t i = 0; i < kNumArkit; ++i) named[std::string(arkit_names()[i])] = arkit[i];
-      f["arkit"] = named;
-    }
-    frames.push_back(std::move(f));
+    auto tracked = tracker->track(frame, target ? &*target : nullptr);
+    if (!tracked) return fail_with(tracked.error());
+    if (tracked->landmarks.has_face()) ++with_face;
+    records.push_back(track_record(*tracked));
+    if (renderer)
+      if (auto added = renderer->add(frame, *tracked); !added) return fail_with(added.error());
+    last_time = frame.time_s;
+    progress.step(records.size());
   }
-  nlohmann::json out;
-  out["fps"] = (*source)->fps();
-  out["mode"] = mode;
-  out["frames"] = std::move(frames);
-  std::ofstream file(o.out);
-  if (!file) return fail_with(Error{ErrorCode::io, "cannot open for writing", o.out});
-  file << out.dump() << "\n";
-  if (!file) return fail_with(Error{ErrorCode::io, "write failed", o.out});
-  log::info("track: {} frames, {} with a face -> {}", out["frames"].size(), with_face, o.out);
+  if (audio && mode != "video" && audio->duration() > last_time + 1.0 / fps)
+    log::info("track: the audio runs {:.3f} s past the last frame ({:.3f} s); that part is not used",
+              audio->duration() - last_time - 1.0 / fps, last_time);
+  if (renderer)
+    if (auto closed = renderer->close(); !closed) return fail_with(closed.error());
+  if (auto written = write_track(o.out, records, fps, mode); !written) return fail_with(written.error());
+  log::info("track: {} frames, {} with a face, {} mode -> {}{}", records.size(), with_face, mode, o.out,
+            o.render_out.empty() ? "" : " and " + o.render_out);
   return kOk;
 }
 
@@ -166,18 +196,19 @@ PERSONA_COMMAND(
       auto o = std::make_shared<TrackOptions>();
       sub.add_option("--video", o->video, "face video (mp4, avi, webm, mpg ...) or a folder of images")->required();
       sub.add_option("--fps", o->fps, "frame rate of a folder of images")->check(CLI::Range(1.0, 1000.0))->capture_default_str();
-      auto* audio = sub.add_option("--audio", o->speech.audio, "the speech of the video (WAV, FLAC, Ogg, ...)");
+      sub.add_option("--audio", o->speech.audio, "the speech of the video (WAV, FLAC, Ogg, ...); default: the video's own audio track");
       auto* text = sub.add_option("--text", o->speech.text, "the script spoken in the audio");
       auto* text_file = sub.add_option("--text-file", o->speech.text_file, "... read from a file");
       text->excludes(text_file);
-      text->needs(audio);
-      text_file->needs(audio);
-      sub.add_option("--mode", o->mode, "joint (default with --audio), video (default without), audio")
+      sub.add_option("--mode", o->mode, "joint (default with speech), video (default without), audio")
           ->check(CLI::IsMember({"joint", "video", "audio"}));
       sub.add_option("--phoneme-map", o->phoneme_map, "phone-to-units table (JSON)")->capture_default_str();
       sub.add_option("--w-phoneme", o->w_phoneme, "weight of the phoneme term")->check(CLI::NonNegativeNumber)->capture_default_str();
       sub.add_option("--w-smooth", o->w_smooth, "weight of the smoothness term")->check(CLI::NonNegativeNumber)->capture_default_str();
-      sub.add_option("--out", o->out, "output file (.json)")->required();
+      sub.add_option("--out", o->out, "output file (.json or .csv)")->required();
+      sub.add_option("--render-out", o->render_out,
+                     "also write a video (.mp4): each frame with its landmarks beside the avatar driven by the track, with the audio");
+      sub.add_option("--avatar", o->avatar, "glTF avatar with ARKit-named targets for --render-out; default: the reference head");
       sub.add_option("--fov", o->fov_deg, "the camera's horizontal field of view, degrees")
           ->check(CLI::Range(10.0, 150.0))
           ->capture_default_str();

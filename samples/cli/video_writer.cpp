@@ -19,12 +19,15 @@ std::string shell_quote(const std::string& s) {
 }  // namespace
 
 Result<VideoWriter> VideoWriter::open(const std::filesystem::path& out, std::uint32_t width, std::uint32_t height,
-                                      double fps, const std::filesystem::path& audio_wav) {
+                                      double fps, const std::filesystem::path& audio_wav, AudioLength audio_length) {
   if (width == 0 || height == 0 || width % 2 || height % 2)
     return Error{ErrorCode::invalid_argument, "video size must be even and non-zero", out.string()};
   std::string cmd = "ffmpeg -hide_banner -loglevel error -y -f rawvideo -pix_fmt rgba -s " + std::to_string(width) +
                     "x" + std::to_string(height) + " -r " + std::to_string(fps) + " -i -";
-  if (!audio_wav.empty()) cmd += " -i " + shell_quote(audio_wav.string()) + " -c:a aac -b:a 128k";
+  if (!audio_wav.empty()) {
+    cmd += " -i " + shell_quote(audio_wav.string()) + " -map 0:v:0 -map 1:a:0 -c:a aac -b:a 128k";
+    if (audio_length == AudioLength::of_video) cmd += " -af apad -shortest";
+  }
   cmd += " -c:v libx264 -preset veryfast -crf 18 -pix_fmt yuv420p -movflags +faststart " + shell_quote(out.string());
   log::debug("video: {}", cmd);
   std::FILE* pipe = popen(cmd.c_str(), "w");

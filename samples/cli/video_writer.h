@@ -10,10 +10,15 @@
 
 namespace persona::cli {
 
+// How long the audio track of the file is: the WAV's own length, or the frames' (the WAV padded with
+// silence or cut at the last frame).
+enum class AudioLength { of_audio, of_video };
+
 class VideoWriter {
  public:
   static Result<VideoWriter> open(const std::filesystem::path& out, std::uint32_t width, std::uint32_t height,
-                                  double fps, const std::filesystem::path& audio_wav);
+                                  double fps, const std::filesystem::path& audio_wav,
+                                  AudioLength audio_length = AudioLength::of_audio);
   VideoWriter(VideoWriter&& o) noexcept : pipe_(o.pipe_), bytes_per_frame_(o.bytes_per_frame_) { o.pipe_ = nullptr; }
   VideoWriter(const VideoWriter&) = delete;
   VideoWriter& operator=(const VideoWriter&) = delete;

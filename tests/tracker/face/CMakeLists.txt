@@ -24,3 +24,19 @@ if(TARGET persona_engine)
     target_compile_definitions(face_closed_loop_tests PRIVATE PERSONA_CLI="")
   endif()
 endif()
+
+# `persona track`'s inputs and outputs on a video made from renders (own audio track, CSV, --render-out,
+# audio shorter or longer than the video); and the GRID clips of ../shared/data (skipped without them).
+if(TARGET persona)
+  persona_add_test(track_io_tests
+    SOURCES track_io_test.cpp
+    LIBS persona::face persona::video persona::synth persona::audio persona::animation nlohmann_json::nlohmann_json
+    LABELS vulkan)
+  target_compile_definitions(track_io_tests PRIVATE PERSONA_CLI="$<TARGET_FILE:persona>")
+  add_dependencies(track_io_tests persona persona_reference_head_assets)
+endif()
+persona_add_test(grid_tracking_tests
+  SOURCES grid_tracking_test.cpp
+  LIBS persona::face persona::video persona::speech persona::audio persona::animation
+  LABELS shared)
+add_dependencies(grid_tracking_tests persona_reference_head_assets)

@@ -1,0 +1,285 @@
+// `persona track`'s inputs and outputs on a short video made here: frames of the reference head rendered
+// by `persona render` (lavapipe) with the jaw moving, muxed by ffmpeg with a flite utterance. The video's
+// own audio track drives joint mode exactly as the same audio given with --audio; CSV output; the
+// --render-out video; audio shorter or longer than the video. The dlib model, ffmpeg and a Vulkan device
+// are required: their absence fails.
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "persona/assets/face_model.h"
+#include "persona/core/blendshapes.h"
+#include "persona/tracker/audio.h"
+#include "persona/tracker/phoneme_map.h"
+#include "persona/tracker/synth.h"
+#include "persona/tracker/tracker.h"
+#include "persona/tracker/video.h"
+#include "support/test_env.h"
+
+namespace persona {
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr int kFrames = 20;  // 0.8 s at 25 fps
+const char* kScript = "Bob made a map of the moon.";
+
+int run(const std::string& cmd) { return std::system(cmd.c_str()); }
+
+std::string quoted(const fs::path& p) { return "\"" + p.string() + "\""; }
+
+// Output of a command (stdout), or empty when it fails.
+std::string output_of(const std::string& cmd) {
+  std::string out;
+  if (std::FILE* pipe = popen(cmd.c_str(), "r")) {
+    char buf[4096];
+    while (std::size_t n = std::fread(buf, 1, sizeof buf, pipe)) out.append(buf, n);
+    if (pclose(pipe) != 0) out.clear();
+  }
+  return out;
+}
+
+// The renders (made once per test process) and the utterance: frame 0 neutral, then the jaw opening
+// and closing; speech.wav is 1.7 s, longer than the 0.8 s of frames.
+struct Clip {
+  fs::path dir, frames, speech, video;  // video: the frames with speech.wav as its audio track (AAC)
+  synth::SynthUtterance utterance;
+  std::string error;
+};
+
+const Clip& clip() {
+  static const test::TempDir tmp;
+  static Clip c = [] {
+    Clip x;
+    x.dir = tmp.path();
+    x.frames = x.dir / "frames";
+    fs::create_directories(x.frames);
+    auto u = synth::synthesize(kScript, "slt");
+    if (!u) return x.error = u.error().describe(), x;
+    x.utterance = *u;
+    x.speech = x.dir / "speech.wav";
+    if (!save_wav(x.speech, u->samples, u->sample_rate)) return x.error = "cannot write speech.wav", x;
+    for (int i = 0; i < kFrames; ++i) {
+      const double jaw = i == 0 ? 0.0 : 0.3 * (1.0 - std::cos(2.0 * 3.14159265 * i / 10.0));
+      char name[32];
+      std::snprintf(name, sizeof name, "frame_%03d.png", i);
+      const std::string cmd = std::string("\"") + PERSONA_CLI + "\" --log-level warn render --size 640x480 --weights jawOpen=" +
+                              std::to_string(jaw) + " --out " + quoted(x.frames / name);
+      if (run(cmd) != 0) return x.error = "failed: " + cmd, x;
+    }
+    x.video = x.dir / "clip.mp4";
+    const std::string mux = "ffmpeg -nostdin -hide_banner -loglevel error -y -framerate 25 -i " +
+                            quoted(x.frames / "frame_%03d.png") + " -i " + quoted(x.speech) +
+                            " -map 0:v -map 1:a -c:v libx264 -pix_fmt yuv420p -crf 12 -c:a aac " + quoted(x.video);
+    if (run(mux) != 0) return x.error = "failed: " + mux, x;
+    return x;
+  }();
+  return c;
+}
+
+// `persona track --video VIDEO ARGS --out OUT`, the renders' camera (30 degrees vertical at 4:3).
+nlohmann::json track(const fs::path& video, const std::string& args, const fs::path& out) {
+  const std::string cmd = std::string("\"") + PERSONA_CLI + "\" --log-level warn track --video " + quoted(video) +
+                          " --fov 39.2 " + args + " --out " + quoted(out);
+  EXPECT_EQ(run(cmd), 0) << cmd;
+  if (out.extension() != ".json") return {};
+  std::ifstream in(out);
+  return nlohmann::json::parse(in, nullptr, false);
+}
+
+#define REQUIRE_CLIP()                                                            \
+  ASSERT_FALSE(std::string(PERSONA_CLI).empty()) << "the persona tool is not built"; \
+  ASSERT_TRUE(test::installed(PERSONA_DLIB_LANDMARK_MODEL, "libdlib-data"));     \
+  ASSERT_TRUE(clip().error.empty()) << clip().error
+
+// The video's own track (no --audio) and the same track extracted to a float WAV by ffmpeg and given
+// as --audio: the same joint track, number for number.
+TEST(TrackIo, OwnAudioTrackEqualsTheSameAudioGiven) {
+  REQUIRE_CLIP();
+  const test::TempDir tmp;
+  const fs::path extracted = tmp / "extracted.wav";
+  ASSERT_EQ(run("ffmpeg -nostdin -hide_banner -loglevel error -y -i " + quoted(clip().video) +
+                " -vn -c:a pcm_f32le " + quoted(extracted)), 0);
+  const std::string text = std::string("--text \"") + kScript + "\"";
+  const auto own = track(clip().video, text, tmp / "own.json");
+  const auto given = track(clip().video, text + " --audio " + quoted(extracted), tmp / "given.json");
+  ASSERT_FALSE(own.is_discarded() || given.is_discarded());
+  EXPECT_EQ(own.at("mode"), "joint");
+  EXPECT_EQ(given.at("mode"), "joint");
+  ASSERT_EQ(own.at("frames").size(), std::size_t(kFrames));
+  ASSERT_EQ(given.at("frames").size(), std::size_t(kFrames));
+  for (std::size_t i = 0; i < std::size_t(kFrames); ++i) {
+    EXPECT_TRUE(own["frames"][i].at("speech").get<bool>()) << "frame " << i;
+    EXPECT_EQ(own["frames"][i].at("coefficients"), given["frames"][i].at("coefficients")) << "frame " << i;
+    EXPECT_EQ(own["frames"][i].at("rotation"), given["frames"][i].at("rotation")) << "frame " << i;
+  }
+  // And the speech moved the face: joint is not video mode.
+  const auto video = track(clip().video, "--mode video", tmp / "video.json");
+  ASSERT_FALSE(video.is_discarded());
+  EXPECT_NE(video["frames"][5].at("coefficients"), own["frames"][5].at("coefficients"));
+}
+
+// A video without an audio track: video mode with no --audio; an error when joint mode is asked for.
+TEST(TrackIo, VideoWithoutAudioIsVideoModeOrAnError) {
+  REQUIRE_CLIP();
+  const test::TempDir tmp;
+  const fs::path silent = tmp / "silent.mp4";
+  ASSERT_EQ(run("ffmpeg -nostdin -hide_banner -loglevel error -y -i " + quoted(clip().video) + " -an -c:v copy " +
+                quoted(silent)), 0);
+  const auto j = track(silent, "", tmp / "t.json");
+  ASSERT_FALSE(j.is_discarded());
+  EXPECT_EQ(j.at("mode"), "video");
+  EXPECT_EQ(j.at("frames").size(), std::size_t(kFrames));
+  const std::string cmd = std::string("\"") + PERSONA_CLI + "\" --log-level off track --video " + quoted(silent) +
+                          " --mode joint --out " + quoted(tmp / "joint.json");
+  const int status = run(cmd);
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 1) << cmd;
+}
+
+// CSV: the header names every column (pose, the 46 units by name, the 52 ARKit weights prefixed), one
+// row per frame with as many cells, the same numbers as the JSON.
+TEST(TrackIo, CsvHasAHeaderAndARowPerFrame) {
+  REQUIRE_CLIP();
+  const test::TempDir tmp;
+  track(clip().video, "--mode video", tmp / "t.csv");
+  const auto j = track(clip().video, "--mode video", tmp / "t.json");
+  std::ifstream in(tmp / "t.csv");
+  std::string line;
+  ASSERT_TRUE(std::getline(in, line));
+  auto split = [](const std::string& s) {
+    std::vector<std::string> cells;
+    std::stringstream ss(s);
+    std::string cell;
+    while (std::getline(ss, cell, ',')) cells.push_back(cell);
+    return cells;
+  };
+  const auto header = split(line);
+  ASSERT_EQ(header.size(), 9 + kNumUnits + kNumArkit);
+  EXPECT_EQ(header[0], "t");
+  EXPECT_EQ(header[1], "confidence");
+  EXPECT_EQ(header[2], "rot_w");
+  EXPECT_EQ(header[8], "tz");
+  for (std::size_t u = 0; u < kNumUnits; ++u) EXPECT_EQ(header[9 + u], unit_names()[u]);
+  for (std::size_t a = 0; a < kNumArkit; ++a) EXPECT_EQ(header[9 + kNumUnits + a], "arkit_" + std::string(arkit_names()[a]));
+  std::size_t rows = 0;
+  const auto jaw = std::size_t(Unit::jawOpen);
+  while (std::getline(in, line)) {
+    const auto cells = split(line);
+    ASSERT_EQ(cells.size(), header.size()) << "row " << rows;
+    const auto& f = j["frames"][rows];
+    EXPECT_NEAR(std::stod(cells[0]), f["t"].get<double>(), 1e-9);
+    EXPECT_NEAR(std::stod(cells[9 + jaw]), f["coefficients"][jaw].get<double>(), 1e-6);
+    EXPECT_NEAR(std::stod(cells[9 + kNumUnits]), f["arkit"][std::string(arkit_names()[0])].get<double>(), 1e-6);
+    ++rows;
+  }
+  EXPECT_EQ(rows, std::size_t(kFrames));
+}
+
+// --render-out: an H.264 video of the input (640x480) beside the avatar panel (480x480), every frame,
+// with an audio stream as long as the frames.
+TEST(TrackIo, RenderOutHasTheFramesBesideTheAvatarWithAudio) {
+  REQUIRE_CLIP();
+  const test::TempDir tmp;
+  const fs::path mp4 = tmp / "view.mp4";
+  track(clip().video, std::string("--text \"") + kScript + "\" --render-out " + quoted(mp4), tmp / "t.json");
+  ASSERT_TRUE(fs::exists(mp4));
+  const std::string probe = "ffprobe -v error -count_frames -show_entries stream=codec_type,width,height,"
+                            "nb_read_frames,duration -of json " + quoted(mp4);
+  const auto info = nlohmann::json::parse(output_of(probe), nullptr, false);
+  ASSERT_FALSE(info.is_discarded()) << probe;
+  bool video = false, audio = false;
+  for (const auto& s : info.at("streams")) {
+    if (s.at("codec_type") == "video") {
+      video = true;
+      EXPECT_EQ(s.at("width").get<int>(), 640 + 480);
+      EXPECT_EQ(s.at("height").get<int>(), 480);
+      EXPECT_EQ(std::stoi(s.at("nb_read_frames").get<std::string>()), kFrames);
+    } else if (s.at("codec_type") == "audio") {
+      audio = true;
+      // The speech is 1.7 s: cut at the frames' 0.8 s (within an AAC frame or two).
+      EXPECT_NEAR(std::stod(s.at("duration").get<std::string>()), kFrames / 25.0, 0.1);
+    }
+  }
+  EXPECT_TRUE(video);
+  EXPECT_TRUE(audio);
+}
+
+// Audio shorter than the video: frames past its end are solved without the phoneme term (the solve from
+// the landmarks alone, warm-started from the previous frame: checked against the tracker's own solver);
+// audio longer: every frame has it, the rest is unused. Either way one output frame per video frame.
+TEST(TrackIo, AudioShorterOrLongerThanTheVideo) {
+  REQUIRE_CLIP();
+  const test::TempDir tmp;
+  // The first 0.42 s of the utterance (frames 0-10).
+  const std::vector<float> head(clip().utterance.samples.begin(),
+                                clip().utterance.samples.begin() + std::ptrdiff_t(0.42 * clip().utterance.sample_rate));
+  ASSERT_TRUE(save_wav(tmp / "short.wav", head, clip().utterance.sample_rate).ok());
+  const auto shorter = track(clip().video, "--audio " + quoted(tmp / "short.wav"), tmp / "short.json");
+  const auto longer = track(clip().video, "--audio " + quoted(clip().speech), tmp / "long.json");
+  ASSERT_FALSE(shorter.is_discarded() || longer.is_discarded());
+  ASSERT_EQ(shorter.at("frames").size(), std::size_t(kFrames));
+  ASSERT_EQ(longer.at("frames").size(), std::size_t(kFrames));
+  for (std::size_t i = 0; i < std::size_t(kFrames); ++i) {
+    EXPECT_EQ(shorter["frames"][i].at("speech").get<bool>(), i / 25.0 <= 0.42) << "frame " << i;
+    EXPECT_TRUE(longer["frames"][i].at("speech").get<bool>()) << "frame " << i;
+  }
+
+  // The same rule in the library: past the audio, the frame is exactly the video-only solve.
+  auto model = load_face_model(std::string(PERSONA_ASSETS_BUILD_DIR) + "/face_model.bin");
+  ASSERT_TRUE(model.ok()) << model.error().describe();
+  auto map = animation::load_phoneme_map(std::string(PERSONA_ASSETS_DIR) + "/phoneme_map/phone_to_units.json");
+  ASSERT_TRUE(map.ok());
+  Alignment alignment;
+  alignment.phones = clip().utterance.phones;
+  auto targets = face::PhonemeTargets::create(alignment, *map, 0.42);
+  ASSERT_TRUE(targets.ok()) << targets.error().describe();
+  auto source = open_video_file(clip().video);
+  ASSERT_TRUE(source.ok());
+  auto detector = make_dlib_landmark_detector();
+  ASSERT_TRUE(detector.ok());
+  face::TrackerConfig config;
+  config.horizontal_fov_deg = 39.2;
+  auto tracker = face::Tracker::create(*model, std::move(*detector), (*source)->width(), (*source)->height(), config);
+  ASSERT_TRUE(tracker.ok()) << tracker.error().describe();
+  std::optional<face::FrameState> previous;
+  int past = 0, within = 0;
+  for (;;) {
+    auto next = (*source)->next();
+    ASSERT_TRUE(next.ok());
+    if (!next->has_value()) break;
+    const auto target = targets->at((*next)->time_s);
+    auto tracked = tracker->track(**next, target ? &*target : nullptr);
+    ASSERT_TRUE(tracked.ok()) << tracked.error().describe();
+    ASSERT_TRUE(tracked->landmarks.has_face() && tracked->solved);
+    EXPECT_EQ(tracked->used_phonemes, target.has_value());
+    if (previous) {
+      auto video_only = tracker->solver()->solve(&tracked->landmarks.points, nullptr, *previous);
+      ASSERT_TRUE(video_only.ok());
+      const double diff = (video_only->coefficients - tracked->solved->coefficients).cwiseAbs().maxCoeff();
+      if (target) {
+        ++within;
+        EXPECT_GT(diff, 1e-4) << "the phoneme term changed frame " << (*next)->time_s;
+      } else {
+        ++past;
+        EXPECT_EQ(diff, 0.0) << "frame " << (*next)->time_s;
+      }
+    }
+    previous = tracked->solved;
+  }
+  EXPECT_EQ(within, 10);  // frames 1-10 (0.04-0.40 s)
+  EXPECT_EQ(past, kFrames - 11);
+}
+
+}  // namespace
+}  // namespace persona
