@@ -83,7 +83,7 @@ TEST(VideoAudio, ALateTrackStartsWithSilence) {
     return std::sqrt(sum / double(n));
   };
   EXPECT_LT(rms(0.0, 0.45), 1e-4);
-  EXPECT_GT(rms(0.6, 1.4), 0.1);
+  EXPECT_GT(rms(0.6, 1.4), 0.06);  // lavfi sine: amplitude 1/8, rms 0.088
 }
 
 TEST(VideoAudio, NoAudioStreamIsNotFound) {
