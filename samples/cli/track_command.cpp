@@ -28,6 +28,8 @@ namespace {
 
 struct TrackOptions {
   std::string video;
+  int camera = -1;             // a camera index instead of a video
+  std::size_t max_frames = 0;  // 0: to the end of the source
   std::string out;
   std::string render_out;
   std::string avatar;
@@ -37,6 +39,7 @@ struct TrackOptions {
   std::string phoneme_map = std::string(PERSONA_ASSETS_DIR) + "/phoneme_map/phone_to_units.json";
   double w_phoneme = 15.0;
   double w_smooth = 10.0;
+  double landmark_error = face::kDlibLandmarkError;
   std::string face_model = std::string(PERSONA_ASSETS_BUILD_DIR) + "/face_model.bin";
   double fov_deg = face::PinholeCamera::kDefaultHorizontalFovDeg;
 };
@@ -75,6 +78,7 @@ class TemporaryWav {
 // The speech: --audio, else the video's own track (a folder of images has none). Nothing when there is
 // no speech and none is needed; an error when the mode asked for needs it.
 Result<std::optional<AudioClip>> load_speech(const TrackOptions& o, bool from_folder) {
+  // A folder of images or a camera: no sound of its own.
   if (!o.speech.audio.empty()) {
     auto clip = load_audio(o.speech.audio);
     if (!clip) return clip.error();
@@ -82,7 +86,7 @@ Result<std::optional<AudioClip>> load_speech(const TrackOptions& o, bool from_fo
   }
   const bool needed = o.mode == "joint" || o.mode == "audio";
   if (from_folder) {
-    if (needed) return Error{ErrorCode::invalid_argument, "--mode " + o.mode + " needs --audio (a folder of images has no sound)", "track"};
+    if (needed) return Error{ErrorCode::invalid_argument, "--mode " + o.mode + " needs --audio (images and cameras have no sound here)", "track"};
     return std::optional<AudioClip>();
   }
   if (o.mode == "video" && o.render_out.empty()) return std::optional<AudioClip>();  // not used
@@ -104,12 +108,15 @@ Result<std::optional<AudioClip>> load_speech(const TrackOptions& o, bool from_fo
 int run_track(const TrackOptions& o) {
   if (!is_track_output(o.out)) return fail_with(Error{ErrorCode::invalid_argument, "--out must end in .json or .csv", o.out});
   std::error_code ec;
-  const bool from_folder = std::filesystem::is_directory(o.video, ec);
-  auto source = from_folder ? open_image_sequence(o.video, o.fps) : open_video_file(o.video);
+  const bool from_camera = o.camera >= 0;
+  const bool from_folder = !from_camera && std::filesystem::is_directory(o.video, ec);
+  auto source = from_camera   ? open_camera(o.camera)
+                : from_folder ? open_image_sequence(o.video, o.fps)
+                              : open_video_file(o.video);
   if (!source) return fail_with(source.error());
   const double fps = (*source)->fps() > 0.0 ? (*source)->fps() : o.fps;
 
-  auto speech = load_speech(o, from_folder);
+  auto speech = load_speech(o, from_folder || from_camera);
   if (!speech) return fail_with(speech.error());
   const std::optional<AudioClip>& audio = *speech;
   const std::string mode = o.mode.empty() ? (audio ? "joint" : "video") : o.mode;
@@ -136,6 +143,7 @@ int run_track(const TrackOptions& o) {
   face::TrackerConfig config;
   config.solver.phoneme_weight = o.w_phoneme;
   config.solver.smooth_weight = o.w_smooth;
+  config.set_landmark_error(o.landmark_error);
   config.horizontal_fov_deg = o.fov_deg;
   auto tracker = face::Tracker::create(*model, std::move(detector), (*source)->width(), (*source)->height(), config);
   if (!tracker) return fail_with(tracker.error());
@@ -159,7 +167,7 @@ int run_track(const TrackOptions& o) {
   double last_time = 0.0;
   bool told_audio_ended = false;
   Progress progress(renderer ? "track: frames tracked and rendered" : "track: frames tracked", (*source)->frame_count(), 2.0);
-  for (;;) {
+  while (o.max_frames == 0 || records.size() < o.max_frames) {
     auto next = (*source)->next();
     if (!next) return fail_with(next.error());
     if (!next->has_value()) break;
@@ -194,7 +202,15 @@ PERSONA_COMMAND(
     "track", "Head pose, 46 unit coefficients and ARKit weights per frame from a face video and its speech",
     [](CLI::App& sub) {
       auto o = std::make_shared<TrackOptions>();
-      sub.add_option("--video", o->video, "face video (mp4, avi, webm, mpg ...) or a folder of images")->required();
+      auto* video = sub.add_option("--video", o->video, "face video (mp4, avi, webm, mpg ...) or a folder of images");
+      auto* camera = sub.add_option("--camera", o->camera, "a camera (/dev/video<N>) instead of --video; needs --frames")
+                         ->check(CLI::NonNegativeNumber);
+      auto* frames = sub.add_option("--frames", o->max_frames, "stop after this many frames (0: all)");
+      video->excludes(camera);
+      camera->needs(frames);
+      sub.callback([video, camera] {
+        if (video->count() + camera->count() == 0) throw CLI::RequiredError("--video or --camera");
+      });
       sub.add_option("--fps", o->fps, "frame rate of a folder of images")->check(CLI::Range(1.0, 1000.0))->capture_default_str();
       sub.add_option("--audio", o->speech.audio, "the speech of the video (WAV, FLAC, Ogg, ...); default: the video's own audio track");
       auto* text = sub.add_option("--text", o->speech.text, "the script spoken in the audio");
@@ -205,6 +221,11 @@ PERSONA_COMMAND(
       sub.add_option("--phoneme-map", o->phoneme_map, "phone-to-units table (JSON)")->capture_default_str();
       sub.add_option("--w-phoneme", o->w_phoneme, "weight of the phoneme term")->check(CLI::NonNegativeNumber)->capture_default_str();
       sub.add_option("--w-smooth", o->w_smooth, "weight of the smoothness term")->check(CLI::NonNegativeNumber)->capture_default_str();
+      sub.add_option("--landmark-error", o->landmark_error,
+                     "the detector's expected landmark error, a share of the eye-corner distance (the unit of the "
+                     "landmark term)")
+          ->check(CLI::PositiveNumber)
+          ->capture_default_str();
       sub.add_option("--out", o->out, "output file (.json or .csv)")->required();
       sub.add_option("--render-out", o->render_out,
                      "also write a video (.mp4): each frame with its landmarks beside the avatar driven by the track, with the audio");

@@ -22,29 +22,59 @@ namespace {
 
 using namespace detail;
 
-// Gauss-Newton on the identity coefficients at a fixed pose; only the landmark vertices' rows matter.
-void fit_alpha(const FaceModel& model, const std::array<int, 68>& vertices, const RigidPose& pose,
-               const PinholeCamera& camera, const Landmarks68& landmarks, double w, double precision, int steps,
-               Eigen::VectorXd& alpha) {
+// One frame's part of the identity fit: its landmarks, pose, jaw-line vertices and the landmark term's unit.
+struct FrameFit {
+  const Landmarks68* landmarks;
+  RigidPose pose;
+  std::array<int, 68> vertices;
+  double precision = 1.0;
+};
+
+// Gauss-Newton on the identity coefficients at fixed poses; only the landmark vertices' rows matter.
+void fit_alpha(const FaceModel& model, const std::vector<FrameFit>& frames, const PinholeCamera& camera, double w,
+               int steps, Eigen::VectorXd& alpha) {
   const Eigen::Index kcount = model.identity.cols();
   const Eigen::VectorXd prior = (0.5 * w) * model.identity_variance.cast<double>().cwiseInverse();
   for (int step = 0; step < steps; ++step) {
     Eigen::MatrixXd h = prior.asDiagonal();
     Eigen::VectorXd g = prior.cwiseProduct(alpha);
-    for (std::size_t k = 0; k < 68; ++k) {
-      const Eigen::Index row = Eigen::Index(3) * vertices[k];
-      const Eigen::MatrixXd basis = model.identity.middleRows(row, 3).cast<double>();  // 3 x K
-      const Eigen::Vector3d x = model.neutral.segment<3>(row).cast<double>() + basis * alpha;
-      const Eigen::Vector3d p = pose.rotation * x + pose.translation;
-      const Eigen::Vector2d r = camera.project(p) - Eigen::Vector2d(landmarks[k].x, landmarks[k].y);
-      const Eigen::MatrixXd j = projection_jacobian(camera, p) * pose.rotation * basis;  // 2 x K
-      h.noalias() += precision * (j.transpose() * j);
-      g.noalias() += precision * (j.transpose() * r);
+    for (const FrameFit& f : frames) {
+      for (std::size_t k = 0; k < 68; ++k) {
+        const Eigen::Index row = Eigen::Index(3) * f.vertices[k];
+        const Eigen::MatrixXd basis = model.identity.middleRows(row, 3).cast<double>();  // 3 x K
+        const Eigen::Vector3d x = model.neutral.segment<3>(row).cast<double>() + basis * alpha;
+        const Eigen::Vector3d p = f.pose.rotation * x + f.pose.translation;
+        const Eigen::Vector2d r = camera.project(p) - Eigen::Vector2d((*f.landmarks)[k].x, (*f.landmarks)[k].y);
+        const Eigen::MatrixXd j = projection_jacobian(camera, p) * f.pose.rotation * basis;  // 2 x K
+        h.noalias() += f.precision * (j.transpose() * j);
+        g.noalias() += f.precision * (j.transpose() * r);
+      }
     }
     const Eigen::VectorXd delta = -h.ldlt().solve(g);
     alpha += delta;
     if (delta.norm() < 1e-9 * double(kcount)) return;
   }
+}
+
+// Frontal, at the distance where the model's landmark spread matches the image's.
+RigidPose initial_pose(const FaceModel& model, const Landmarks68& landmarks, const PinholeCamera& camera) {
+  Eigen::Vector2d centre = Eigen::Vector2d::Zero();
+  for (const glm::vec2& p : landmarks) centre += Eigen::Vector2d(p.x, p.y) / 68.0;
+  Eigen::Vector3d model_centre = Eigen::Vector3d::Zero();
+  for (int v : model.landmarks) model_centre += vertex(model.neutral, v) / 68.0;
+  double image_spread = 0, model_spread = 0;
+  for (std::size_t k = 0; k < 68; ++k) {
+    image_spread += (Eigen::Vector2d(landmarks[k].x, landmarks[k].y) - centre).norm();
+    model_spread += (vertex(model.neutral, model.landmarks[k]) - model_centre).head<2>().norm();
+  }
+  if (!(image_spread > 1e-6)) fail(ErrorCode::invalid_argument, "the landmarks are all at one point", "identity fit");
+  const double z = camera.focal_px * model_spread / image_spread;
+  RigidPose pose;
+  pose.rotation = Eigen::Vector3d(1, -1, -1).asDiagonal();
+  const Eigen::Vector3d c = pose.rotation * model_centre;
+  pose.translation = Eigen::Vector3d((centre.x() - camera.cx) * z / camera.focal_px - c.x(),
+                                     (centre.y() - camera.cy) * z / camera.focal_px - c.y(), z - c.z());
+  return pose;
 }
 
 void check_model(const FaceModel& model) {
@@ -115,11 +145,18 @@ std::array<int, 68> landmark_vertices_for_pose(const FaceModel& model, const Eig
 
 Result<IdentityFit> fit_identity(const FaceModel& model, const Landmarks68& landmarks, const PinholeCamera& camera,
                                  const IdentityFitConfig& config) {
+  return fit_identity(model, std::span<const Landmarks68>(&landmarks, 1), camera, config);
+}
+
+Result<IdentityFit> fit_identity(const FaceModel& model, std::span<const Landmarks68> frames,
+                                 const PinholeCamera& camera, const IdentityFitConfig& config) {
+  if (frames.empty()) return Error{ErrorCode::invalid_argument, "no frames to fit", "identity fit"};
   if (!(camera.focal_px > 0) || !std::isfinite(camera.focal_px))
     return Error{ErrorCode::invalid_argument, "the camera needs a positive focal length", "identity fit"};
-  for (const glm::vec2& p : landmarks)
-    if (!std::isfinite(p.x) || !std::isfinite(p.y))
-      return Error{ErrorCode::invalid_argument, "a landmark is not finite", "identity fit"};
+  for (const Landmarks68& landmarks : frames)
+    for (const glm::vec2& p : landmarks)
+      if (!std::isfinite(p.x) || !std::isfinite(p.y))
+        return Error{ErrorCode::invalid_argument, "a landmark is not finite", "identity fit"};
   if (config.iterations < 1 || config.regularization < 0 || !(config.landmark_error > 0))
     return Error{ErrorCode::invalid_argument,
                  "iterations must be at least 1, the regularisation not negative and the landmark error positive",
@@ -129,45 +166,38 @@ Result<IdentityFit> fit_identity(const FaceModel& model, const Landmarks68& land
     IdentityFit fit;
     fit.alpha = Eigen::VectorXd::Zero(model.identity.cols());
     fit.neutral = model.neutral;
-    fit.landmark_vertices = model.landmarks;
-
-    // Start frontal, at the distance where the model's landmark spread matches the image's.
-    Eigen::Vector2d centre = Eigen::Vector2d::Zero();
-    for (const glm::vec2& p : landmarks) centre += Eigen::Vector2d(p.x, p.y) / 68.0;
-    Eigen::Vector3d model_centre = Eigen::Vector3d::Zero();
-    for (int v : model.landmarks) model_centre += vertex(model.neutral, v) / 68.0;
-    double image_spread = 0, model_spread = 0;
-    for (std::size_t k = 0; k < 68; ++k) {
-      image_spread += (Eigen::Vector2d(landmarks[k].x, landmarks[k].y) - centre).norm();
-      model_spread += (vertex(model.neutral, model.landmarks[k]) - model_centre).head<2>().norm();
-    }
-    if (!(image_spread > 1e-6)) fail(ErrorCode::invalid_argument, "the landmarks are all at one point", "identity fit");
-    const double z = camera.focal_px * model_spread / image_spread;
-    fit.pose.rotation = Eigen::Vector3d(1, -1, -1).asDiagonal();
-    const Eigen::Vector3d c = fit.pose.rotation * model_centre;
-    fit.pose.translation = Eigen::Vector3d((centre.x() - camera.cx) * z / camera.focal_px - c.x(),
-                                           (centre.y() - camera.cy) * z / camera.focal_px - c.y(), z - c.z());
+    std::vector<FrameFit> views;
+    for (const Landmarks68& landmarks : frames)
+      views.push_back({&landmarks, initial_pose(model, landmarks, camera), model.landmarks, 1.0});
 
     for (int round = 0; round < config.iterations; ++round) {
-      if (config.update_contour && round > 0)
-        fit.landmark_vertices = landmark_vertices_for_pose(model, fit.neutral, fit.pose, camera);
-      fit_pose(fit.neutral, fit.landmark_vertices, camera, landmarks, config.pose_steps, fit.pose);
-      // The first round's contour comes from the pose just found (the start is frontal).
-      if (config.update_contour && round == 0) {
-        fit.landmark_vertices = landmark_vertices_for_pose(model, fit.neutral, fit.pose, camera);
-        fit_pose(fit.neutral, fit.landmark_vertices, camera, landmarks, config.pose_steps, fit.pose);
+      double sum_sq = 0;
+      for (FrameFit& f : views) {
+        if (config.update_contour && round > 0)
+          f.vertices = landmark_vertices_for_pose(model, fit.neutral, f.pose, camera);
+        fit_pose(fit.neutral, f.vertices, camera, *f.landmarks, config.pose_steps, f.pose);
+        // The first round's contour comes from the pose just found (the start is frontal).
+        if (config.update_contour && round == 0) {
+          f.vertices = landmark_vertices_for_pose(model, fit.neutral, f.pose, camera);
+          fit_pose(fit.neutral, f.vertices, camera, *f.landmarks, config.pose_steps, f.pose);
+        }
+        f.precision = landmark_precision(fit.neutral, f.vertices, f.pose, camera, config.landmark_error);
       }
-      const double precision =
-          landmark_precision(fit.neutral, fit.landmark_vertices, fit.pose, camera, config.landmark_error);
-      fit_alpha(model, fit.landmark_vertices, fit.pose, camera, landmarks, config.regularization, precision,
-                config.identity_steps, fit.alpha);
+      fit_alpha(model, views, camera, config.regularization, config.identity_steps, fit.alpha);
       fit.neutral = model.neutral + model.identity * fit.alpha.cast<float>();
-      fit.rms_px_per_round.push_back(landmark_rms(fit.neutral, fit.landmark_vertices, fit.pose, camera, landmarks));
+      for (const FrameFit& f : views) {
+        const double rms = landmark_rms(fit.neutral, f.vertices, f.pose, camera, *f.landmarks);
+        sum_sq += rms * rms;
+      }
+      fit.rms_px_per_round.push_back(std::sqrt(sum_sq / double(views.size())));
     }
     fit.rms_px = fit.rms_px_per_round.back();
+    fit.pose = views.front().pose;
+    fit.landmark_vertices = views.front().vertices;
+    for (const FrameFit& f : views) fit.poses.push_back(f.pose);
     for (std::size_t k = 0; k < 17; ++k) fit.contour_changes += fit.landmark_vertices[k] != model.landmarks[k];
-    log::debug("identity fit: {:.2f} px rms after {} rounds, {} jaw-line vertices re-chosen", fit.rms_px,
-               config.iterations, fit.contour_changes);
+    log::debug("identity fit on {} frame(s): {:.2f} px rms after {} rounds, {} jaw-line vertices re-chosen",
+               views.size(), fit.rms_px, config.iterations, fit.contour_changes);
     return fit;
   });
 }

@@ -4,6 +4,7 @@
 
 #include <cmath>
 
+#include "persona/core/blendshapes.h"
 #include "persona/core/log.h"
 
 namespace persona::face {
@@ -38,8 +39,34 @@ Result<Tracker> Tracker::create(const FaceModel& model, std::unique_ptr<Landmark
 }
 
 Result<void> Tracker::start_from_neutral(const Landmarks68& points, double time_s) {
-  auto fit = fit_identity(*model_, points, camera_);
+  auto fit = fit_identity(*model_, points, camera_, config_.identity);
   if (!fit) return fit.error();
+  // A face that is not neutral is fitted all the same (its expression goes into the identity, and every
+  // later frame is read relative to it), so the user is told. The fitted identity cannot say it (it has
+  // absorbed the expression); the generic face's expression on the same landmarks does.
+  {
+    auto generic = FrameSolver::create(*model_, UserFace{model_->neutral, model_->units}, camera_, config_.solver);
+    if (!generic) return generic.error();
+    auto shown = generic->solve(&points, nullptr, generic->start_state(fit->pose));
+    if (!shown) return shown.error();
+    // Only units an identity cannot pass for: a narrow or full mouth reads as pucker or funnel on the
+    // generic face, a high brow as raised (GRID's speakers show pucker 0.34-0.38 on their neutral first
+    // frames), but no face is born with its jaw open, smiling or with its eyes shut.
+    NeutralCheck check;
+    for (Unit u : {Unit::jawOpen, Unit::mouthSmile_L, Unit::mouthSmile_R, Unit::eyeBlink_L, Unit::eyeBlink_R}) {
+      const double b = shown->coefficients[Eigen::Index(u)];
+      if (b > check.largest) {
+        check.largest = b;
+        check.unit = std::string(name(u));
+      }
+    }
+    check.neutral = check.largest <= config_.neutral_tolerance;
+    if (!check.neutral)
+      log::warn("track: the face at {:.3f} s, taken as neutral for the identity fit, shows {} {:.2f}: later "
+                "frames are read relative to it (start the video on a neutral face)",
+                time_s, check.unit, check.largest);
+    neutral_check_ = check;
+  }
   auto transfer = DeformationTransfer::create(*model_, fit->neutral);
   if (!transfer) return transfer.error();
   auto units = transfer->transfer_units();

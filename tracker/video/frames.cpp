@@ -2,6 +2,7 @@
 // checked copy for host buffers. Everything is converted to packed RGB once, here.
 #include <algorithm>
 #include <cctype>
+#include <chrono>
 #include <cmath>
 #include <system_error>
 
@@ -45,7 +46,10 @@ VideoFrame to_frame(const cv::Mat& image, double time_s, const std::string& wher
 
 class VideoFileSource final : public FrameSource {
  public:
-  VideoFileSource(cv::VideoCapture capture, std::string path) : capture_(std::move(capture)), path_(std::move(path)) {
+  // `live`: a camera, whose frames are timed by the clock from its first frame (its driver's
+  // timestamps are not on any clock a caller knows).
+  VideoFileSource(cv::VideoCapture capture, std::string path, bool live = false)
+      : capture_(std::move(capture)), path_(std::move(path)), live_(live) {
     fps_ = capture_.get(cv::CAP_PROP_FPS);
     if (!std::isfinite(fps_) || fps_ <= 0.0 || fps_ > 1000.0) fps_ = 0.0;
   }
@@ -84,6 +88,7 @@ class VideoFileSource final : public FrameSource {
   int width() const override { return width_; }
   int height() const override { return height_; }
   std::size_t frame_count() const override {
+    if (live_) return 0;
     const double n = capture_.get(cv::CAP_PROP_FRAME_COUNT);
     return std::isfinite(n) && n > 0.0 ? std::size_t(n) : 0;
   }
@@ -103,6 +108,11 @@ class VideoFileSource final : public FrameSource {
 
   // The presentation time of the frame just read; frame index / fps where the container gives none.
   double time_of_last() {
+    if (live_) {
+      const auto now = std::chrono::steady_clock::now();
+      if (index_ == 1) live_start_ = now;
+      return std::chrono::duration<double>(now - live_start_).count();
+    }
     const double ms = capture_.get(cv::CAP_PROP_POS_MSEC);
     const double by_index = fps_ > 0.0 ? double(index_ - 1) / fps_ : double(index_ - 1);
     double t = std::isfinite(ms) && ms >= 0.0 ? ms / 1000.0 : by_index;
@@ -114,6 +124,8 @@ class VideoFileSource final : public FrameSource {
 
   cv::VideoCapture capture_;
   std::string path_;
+  bool live_ = false;
+  std::chrono::steady_clock::time_point live_start_;
   std::optional<VideoFrame> pending_;
   double fps_ = 0.0;
   int width_ = 0;
@@ -196,6 +208,25 @@ Result<std::unique_ptr<FrameSource>> open_video_file(const std::filesystem::path
     auto source = std::make_unique<VideoFileSource>(std::move(cap), path.string());
     if (!source->start()) fail(ErrorCode::invalid_data, "the video has no frames that decode", path.string());
     log::debug("{}: video {}x{} at {:.3f} fps", path.string(), source->width(), source->height(), source->fps());
+    return source;
+  });
+}
+
+Result<std::unique_ptr<FrameSource>> open_camera(int index) {
+  return capture([&]() -> std::unique_ptr<FrameSource> {
+    const std::string where = "camera " + std::to_string(index);
+    if (index < 0) fail(ErrorCode::invalid_argument, "a camera index is not negative", where);
+    cv::VideoCapture cap;
+    bool opened = false;
+    try {
+      opened = cap.open(index, cv::CAP_V4L2) && cap.isOpened();
+    } catch (const cv::Exception& e) {
+      fail(ErrorCode::device, std::string("the camera does not open: ") + e.what(), where);
+    }
+    if (!opened) fail(ErrorCode::not_found, "no such camera, or it is in use (/dev/video" + std::to_string(index) + ")", where);
+    auto source = std::make_unique<VideoFileSource>(std::move(cap), where, true);
+    if (!source->start()) fail(ErrorCode::device, "the camera gives no frames", where);
+    log::info("{}: {}x{} at {:.1f} fps", where, source->width(), source->height(), source->fps());
     return source;
   });
 }

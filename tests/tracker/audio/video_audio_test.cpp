@@ -34,6 +34,17 @@ fs::path make_video(const std::string& name, const std::string& audio, const std
   return p;
 }
 
+// The start of a file's first stream of `kind` (v or a), in seconds, by ffprobe.
+double stream_start_s(const fs::path& file, const std::string& kind) {
+  const fs::path out = test::test_temp_dir() / (file.filename().string() + "." + kind + ".start");
+  const std::string cmd = "ffprobe -v error -select_streams " + kind + ":0 -show_entries stream=start_time -of csv=p=0 \"" +
+                          file.string() + "\" > \"" + out.string() + "\"";
+  EXPECT_EQ(std::system(cmd.c_str()), 0) << cmd;
+  double start = 0.0;
+  std::ifstream(out) >> start;
+  return start;
+}
+
 const char* kStereoTone = "sine=frequency=330:sample_rate=44100:duration=1.5[a];sine=frequency=550:sample_rate=44100:"
                           "duration=1.5[b];[a][b]amerge=inputs=2";
 
@@ -46,7 +57,12 @@ TEST(VideoAudio, MatchesTheTrackExtractedToAWav) {
     const std::string ext = codecs.find("mpeg1video") != std::string::npos ? ".mpg" : ".mp4";
     const fs::path video = make_video("tone" + ext, kStereoTone, codecs);
     const fs::path wav = test::test_temp_dir() / ("tone" + ext + ".wav");
-    ASSERT_TRUE(ffmpeg("-i \"" + video.string() + "\" -vn -c:a pcm_f32le \"" + wav.string() + "\""));
+    // The clip is on the video stream's clock: MPEG-PS starts its video a little after its audio, so
+    // the extraction drops the same source samples (ffmpeg -vn keeps the audio's own start).
+    const double lead_s = stream_start_s(video, "v") - stream_start_s(video, "a");
+    ASSERT_GE(lead_s, 0.0) << "these muxers start the audio first";
+    const std::string trim = " -af atrim=start_sample=" + std::to_string(std::llround(lead_s * 44100));
+    ASSERT_TRUE(ffmpeg("-i \"" + video.string() + "\" -vn" + trim + " -c:a pcm_f32le \"" + wav.string() + "\""));
     auto own = load_video_audio(video);
     ASSERT_TRUE(own.ok()) << own.error().describe();
     auto extracted = load_audio(wav);

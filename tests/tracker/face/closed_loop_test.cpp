@@ -28,6 +28,8 @@
 #include "persona/tracker/landmarks.h"
 #include "persona/tracker/phoneme_map.h"
 #include "persona/tracker/synth.h"
+#include "persona/tracker/tracker.h"
+#include "persona/core/log.h"
 #include "support/test_env.h"
 
 namespace persona::face {
@@ -268,6 +270,53 @@ TEST(ClosedLoopJoint, AudioVideoAndJointOnAFliteUtterance) {
   EXPECT_LT(sum_video / n, 2.37);
   EXPECT_LT(sum_joint / n, 1.40);
   EXPECT_LE(sum_joint, 0.8 * sum_video);
+}
+
+// The first face is taken as neutral. A first face that shows an expression is fitted all the same
+// (the identity absorbs it), with a warning naming the unit the generic face needs most. Measured:
+// neutral render: largest coefficient lipsLowerDown 0.109; jaw open 0.7 with a smile of 0.5: jawOpen 0.393
+// (dlib reads the rendered jaw at about half).
+// Bounds: the tolerance (0.3) lies between them.
+TEST(Tracker, ANonNeutralFirstFaceIsFittedWithAWarning) {
+  Scene& s = scene();
+  ASSERT_TRUE(s.error.empty()) << s.error;
+  ASSERT_TRUE(test::installed(PERSONA_DLIB_LANDMARK_MODEL, "libdlib-data"));
+  auto first_face = [&](const Eigen::VectorXd& b, int& warnings) -> std::optional<NeutralCheck> {
+    PinholeCamera camera;
+    const VideoFrame frame = render(b, 8, 3, 0.0, camera);
+    auto detector = make_dlib_landmark_detector();
+    EXPECT_TRUE(detector.ok());
+    if (!detector) return std::nullopt;
+    TrackerConfig config;
+    config.horizontal_fov_deg = 2.0 * std::atan(0.5 * frame.width / camera.focal_px) * 180.0 / std::numbers::pi;
+    auto tracker = Tracker::create(s.model, std::move(*detector), frame.width, frame.height, config);
+    EXPECT_TRUE(tracker.ok());
+    if (!tracker) return std::nullopt;
+    warnings = 0;
+    set_log_sink([&](LogLevel level, std::string_view msg) {
+      if (level == LogLevel::warn && msg.find("taken as neutral") != std::string_view::npos) ++warnings;
+    });
+    auto tracked = tracker->track(frame, nullptr);
+    set_log_sink(nullptr);
+    EXPECT_TRUE(tracked.ok()) << tracked.error().describe();
+    EXPECT_TRUE(tracked.ok() && tracked->face.has_value()) << "the fit converges and the frame is solved";
+    return tracker->neutral_check();
+  };
+  int warnings = 0;
+  const auto neutral = first_face(Eigen::VectorXd::Zero(46), warnings);
+  ASSERT_TRUE(neutral.has_value());
+  std::printf("neutral first face: largest generic coefficient %s %.3f\n", neutral->unit.c_str(), neutral->largest);
+  EXPECT_TRUE(neutral->neutral);
+  EXPECT_EQ(warnings, 0);
+  Eigen::VectorXd open = Eigen::VectorXd::Zero(46);
+  open[unit("jawOpen")] = 0.7;
+  open[unit("mouthSmile_L")] = open[unit("mouthSmile_R")] = 0.5;
+  const auto expressive = first_face(open, warnings);
+  ASSERT_TRUE(expressive.has_value());
+  std::printf("open-mouthed first face: largest generic coefficient %s %.3f\n", expressive->unit.c_str(),
+              expressive->largest);
+  EXPECT_FALSE(expressive->neutral);
+  EXPECT_EQ(warnings, 1);
 }
 
 // `persona track` on a folder of renders: a neutral start, then the jaw opening. Every frame has a face,

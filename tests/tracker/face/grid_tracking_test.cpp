@@ -29,9 +29,9 @@ namespace fs = std::filesystem;
 
 const fs::path kDir = fs::path(PERSONA_SHARED_DATA_DIR) / "grid-dev";
 
-// Bounds from the figures measured with `persona track` on these clips (docs/closed_loop.md): rigid
-// jitter 0.88-1.53% of the eye-corner distance, jawOpen correlation video~audio 0.46-0.69. Margins: the
-// worst jitter plus a fifth, the lowest correlation less 0.1.
+// Bounds from the figures this test measures (docs/closed_loop.md): rigid jitter 0.88-1.53% of the
+// eye-corner distance, jawOpen correlation video~audio 0.445-0.724. Margins: the worst jitter plus a
+// fifth, the lowest correlation less 0.085. No first frame is warned about as not neutral.
 constexpr double kMaxJitter = 0.0184;
 constexpr double kMinJawCorrelation = 0.36;
 
@@ -71,6 +71,12 @@ ClipTrack track(const fs::path& video, const FaceModel& model, bool with_landmar
       out.landmarks.push_back(tracked->landmarks.points);
     }
     out.jaw.push_back(tracked->face ? tracked->face->unit(Unit::jawOpen) : 0.0);
+  }
+  if (with_landmarks) {
+    EXPECT_TRUE(tracker->neutral_check().has_value());
+    if (const auto& check = tracker->neutral_check()) {
+      EXPECT_TRUE(check->neutral) << video.filename() << ": " << check->unit << " " << check->largest;
+    }
   }
   return out;
 }

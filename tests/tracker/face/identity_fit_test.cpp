@@ -73,7 +73,7 @@ struct Scene {
   Landmarks68 landmarks{};
 };
 
-Scene make_scene(double yaw, double pitch, double noise_px = 0.0) {
+Scene make_scene(double yaw, double pitch, double noise_px = 0.0, unsigned seed = 99) {
   Scene s;
   s.truth = shape_of(true_alpha());
   // 55 cm from the camera, a little off-centre: the face is about 240 pixels wide.
@@ -81,7 +81,7 @@ Scene make_scene(double yaw, double pitch, double noise_px = 0.0) {
   s.vertices = landmark_vertices_for_pose(model(), s.truth, s.pose, s.camera);
   s.landmarks = project_vertices(s.truth, s.vertices, s.pose, s.camera);
   if (noise_px > 0) {
-    std::mt19937 rng(99);
+    std::mt19937 rng(seed);
     std::normal_distribution<float> n(0.0f, float(noise_px));
     for (auto& p : s.landmarks) p += glm::vec2(n(rng), n(rng));
   }
@@ -152,6 +152,43 @@ TEST(IdentityFit, ToleratesPixelNoise) {
   EXPECT_LT(err.aligned_mm, kNoisyAlignedBoundMm);
   EXPECT_LT(err.aligned_mm, 0.7 * mean_err.aligned_mm);
   EXPECT_LT(fit->rms_px, 2.0);  // about the noise itself
+}
+
+// Several neutral frames (a still start, the head moving a little) share one identity. dlib-like noise
+// (3.6 px, 4% of the eye-corner distance) on five views within 12 degrees, fitted with dlib's landmark
+// error. Measured: one noisy frame 1.79 mm aligned on average, a noise-free frontal frame 1.78 mm (the
+// prior's pull towards the mean face, which one frame cannot outweigh), the five noisy frames together
+// 1.58 mm: more views outweigh the one prior and pin the depth. Bound: the five beat the noise-free
+// single frame by 5% (measured 11%).
+TEST(IdentityFit, SeveralFramesBeatOne) {
+  const double views[5][2] = {{0, 0}, {10, 4}, {-12, -3}, {6, -6}, {-5, 7}};
+  std::vector<Landmarks68> frames;
+  double single = 0;
+  Eigen::VectorXf truth;
+  PinholeCamera camera;
+  for (unsigned i = 0; i < 5; ++i) {
+    const Scene s = make_scene(views[i][0], views[i][1], 3.6, 100 + i);
+    auto fit = fit_identity(model(), s.landmarks, s.camera);
+    ASSERT_TRUE(fit.ok()) << fit.error().describe();
+    single += face_error(fit->neutral, s.truth).aligned_mm / 5.0;
+    frames.push_back(s.landmarks);
+    truth = s.truth;
+    camera = s.camera;
+  }
+  auto joint = fit_identity(model(), std::span<const Landmarks68>(frames), camera);
+  ASSERT_TRUE(joint.ok()) << joint.error().describe();
+  ASSERT_EQ(joint->poses.size(), 5u);
+  const double multi = face_error(joint->neutral, truth).aligned_mm;
+  const Scene clean = make_scene(0, 0);
+  auto noiseless = fit_identity(model(), clean.landmarks, clean.camera);
+  ASSERT_TRUE(noiseless.ok());
+  const double bound = face_error(noiseless->neutral, clean.truth).aligned_mm;
+  std::printf("3.6 px noise: one frame %.3f mm aligned on average (noise-free frontal %.3f), five frames together "
+              "%.3f mm (rms %.2f px)\n", single, bound, multi, joint->rms_px);
+  EXPECT_LT(multi, 0.95 * bound);
+  EXPECT_LT(multi, single);
+  EXPECT_LT(rotation_error_deg(joint->poses[1].rotation, RigidPose::from_angles(10, 4, 0, {}).rotation), 2.0);
+  EXPECT_EQ(fit_identity(model(), std::span<const Landmarks68>(), camera).error().code, ErrorCode::invalid_argument);
 }
 
 // At yaw 30 the jaw line the camera sees is not the annotated (frontal) one. The contour update

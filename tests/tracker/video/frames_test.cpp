@@ -230,6 +230,23 @@ TEST(HostFrames, EveryFormatWithStride) {
   }
 }
 
+// No camera at that index (or a negative index) is a clear error, not an empty stream. A real camera is
+// not part of the test machines; opening one is the same VideoCapture path as a file.
+TEST(Camera, MissingCameraIsAnError) {
+  for (int index = 60; index < 64; ++index) {
+    if (std::filesystem::exists("/dev/video" + std::to_string(index))) continue;
+    auto missing = open_camera(index);
+    ASSERT_FALSE(missing.ok());
+    EXPECT_EQ(missing.error().code, ErrorCode::not_found);
+    EXPECT_NE(missing.error().message.find("/dev/video" + std::to_string(index)), std::string::npos)
+        << missing.error().describe();
+    break;
+  }
+  auto negative = open_camera(-1);
+  ASSERT_FALSE(negative.ok());
+  EXPECT_EQ(negative.error().code, ErrorCode::invalid_argument);
+}
+
 TEST(HostFrames, AbsurdSizesAreErrors) {
   std::vector<std::uint8_t> buffer(64 * 64 * 4);
   const auto code = [&](HostImage image) {

@@ -14,7 +14,7 @@ enum class ErrorCode {
   io,                // a file could not be opened, read or written
   invalid_data,      // the input is malformed (glTF, WAV, JSON, transcript ...)
   unsupported,       // valid input that persona does not handle
-  device,            // Vulkan: no device, an API call failed, device lost
+  device,            // a device: Vulkan (none, an API call failed, device lost) or a camera
   not_found,         // a named thing is absent (a model file, a target name)
   internal,          // a bug in persona
 };

@@ -4,6 +4,7 @@
 // blendshapes by deformation transfer of the model's 46 generic units onto the fitted neutral.
 #include <array>
 #include <memory>
+#include <span>
 #include <vector>
 
 #include <Eigen/Core>
@@ -69,11 +70,12 @@ struct IdentityFitConfig {
 };
 
 struct IdentityFit {
-  RigidPose pose;
+  RigidPose pose;                       // the (first) frame's
+  std::vector<RigidPose> poses;         // one per frame fitted
   Eigen::VectorXd alpha;                // K identity coefficients (metres along orthonormal modes)
   Eigen::VectorXf neutral;              // the fitted neutral B0 = neutral + identity * alpha, 3V
   std::array<int, 68> landmark_vertices{};  // the vertices used in the last round (jaw line per view)
-  double rms_px = 0.0;                  // landmark residual at the result
+  double rms_px = 0.0;                  // landmark residual at the result (over the frames)
   std::vector<double> rms_px_per_round; // after each round
   int contour_changes = 0;              // jaw-line landmarks whose vertex differs from the annotation
 };
@@ -85,6 +87,12 @@ struct IdentityFit {
 // vertex out of range).
 Result<IdentityFit> fit_identity(const FaceModel& model, const Landmarks68& landmarks, const PinholeCamera& camera,
                                  const IdentityFitConfig& config = {});
+
+// The same on several neutral frames of one face (a few frames of a still start, or views from several
+// angles): one identity, a pose per frame; the landmark terms add up, so a detector's independent
+// errors average out while the prior stays one. invalid_argument for no frames.
+Result<IdentityFit> fit_identity(const FaceModel& model, std::span<const Landmarks68> frames,
+                                 const PinholeCamera& camera, const IdentityFitConfig& config = {});
 
 // The landmark vertices for a shape seen in a pose: the annotated inner points, the jaw line through the
 // contour update (persona::landmarks_for_view).

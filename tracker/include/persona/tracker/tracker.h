@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <memory>
 #include <optional>
+#include <string>
 
 #include <Eigen/Core>
 
@@ -46,8 +47,21 @@ class PhonemeTargets {
 };
 
 struct TrackerConfig {
-  FrameSolverConfig solver;  // the energy's weights and the solve's iterations
+  IdentityFitConfig identity;  // the neutral frame's fit
+  FrameSolverConfig solver;    // the energy's weights and the solve's iterations
+  // Both take the detector's landmark error (face.h); a detector other than dlib's says its own.
+  void set_landmark_error(double share) { identity.landmark_error = solver.landmark_error = share; }
   double horizontal_fov_deg = PinholeCamera::kDefaultHorizontalFovDeg;
+  // A first face showing one of those expressions above this is not neutral (warned).
+  double neutral_tolerance = 0.3;
+};
+
+// How far the first face is from neutral: the largest of the expressions no identity can pass for (jaw
+// open, smile, eyes shut) in the generic face's video-mode solve on its landmarks, and the unit's name.
+struct NeutralCheck {
+  double largest = 0.0;
+  std::string unit;
+  bool neutral = true;
 };
 
 struct TrackedFrame {
@@ -76,6 +90,8 @@ class Tracker {
   // The solver of the user's face (null until the first face in video and joint modes).
   const FrameSolver* solver() const { return solver_ ? &*solver_ : nullptr; }
   bool audio_mode() const { return !detector_; }
+  // The check of the frame the identity was fitted on (absent until then, and in audio mode).
+  const std::optional<NeutralCheck>& neutral_check() const { return neutral_check_; }
   std::uint64_t frames_tracked() const { return frames_; }
 
  private:
@@ -91,6 +107,7 @@ class Tracker {
   PinholeCamera camera_;
   TrackerConfig config_;
   std::optional<FrameSolver> solver_;
+  std::optional<NeutralCheck> neutral_check_;
   FrameState state_;
   std::uint64_t frames_ = 0;
 };

@@ -44,6 +44,11 @@ class FrameSource {
 // truncated so that nothing decodes, no video stream, no frames).
 Result<std::unique_ptr<FrameSource>> open_video_file(const std::filesystem::path& path);
 
+// A camera (V4L2 device /dev/video<index>), frames timed from the first one: not_found when there is no
+// such camera or it is in use, device when it opens but gives no frames. The stream ends only when the
+// camera stops.
+Result<std::unique_ptr<FrameSource>> open_camera(int index);
+
 // The image files of a folder (png, jpg, jpeg, bmp, ppm, pgm, tif, tiff, webp), in name order, or an
 // explicit list, at `fps` (frame i at i / fps). Every image must decode and have the first one's size.
 Result<std::unique_ptr<FrameSource>> open_image_sequence(const std::filesystem::path& folder, double fps);
