@@ -319,6 +319,56 @@ TEST(Tracker, ANonNeutralFirstFaceIsFittedWithAWarning) {
   EXPECT_EQ(warnings, 1);
 }
 
+// Very dark frames (a light switched off, a lens covered): the tracker says whether it still finds the
+// face, and a frame without one holds the last state rather than failing. A neutral lit frame starts the
+// track; then a frame with the jaw open (0.5) at full brightness, 1/8, 1/32 of it and black. Measured:
+// lit jawOpen 0.29; 1/8 tracked (confidence 0.98), jawOpen 0.35 (the smooth term still catching up on
+// the repeated frame); 1/32 and black have no face and hold the state. Bounds: black has no face; a frame with a face has a confidence; at 1/8 the jaw within 0.1
+// of the lit reading.
+TEST(Tracker, VeryDarkFramesHoldTheFaceOrSayThereIsNone) {
+  Scene& s = scene();
+  ASSERT_TRUE(s.error.empty()) << s.error;
+  ASSERT_TRUE(test::installed(PERSONA_DLIB_LANDMARK_MODEL, "libdlib-data"));
+  PinholeCamera camera;
+  const VideoFrame neutral = render(Eigen::VectorXd::Zero(46), 5, 0, 0.0, camera);
+  Eigen::VectorXd b = Eigen::VectorXd::Zero(46);
+  b[unit("jawOpen")] = 0.5;
+  const VideoFrame lit = render(b, 5, 0, 0.04, camera);
+  auto detector = make_dlib_landmark_detector();
+  ASSERT_TRUE(detector.ok());
+  TrackerConfig config;
+  config.horizontal_fov_deg = 2.0 * std::atan(0.5 * lit.width / camera.focal_px) * 180.0 / std::numbers::pi;
+  auto tracker = Tracker::create(s.model, std::move(*detector), lit.width, lit.height, config);
+  ASSERT_TRUE(tracker.ok());
+  ASSERT_TRUE(tracker->track(neutral, nullptr).ok());
+  double lit_jaw = 0;
+  int step = 2;
+  for (int divisor : {1, 8, 32, 0}) {
+    VideoFrame dark = lit;
+    dark.time_s = 0.04 * step++;
+    for (std::uint8_t& v : dark.rgb) v = divisor ? std::uint8_t(v / divisor) : 0;
+    auto tracked = tracker->track(dark, nullptr);
+    ASSERT_TRUE(tracked.ok()) << tracked.error().describe();
+    ASSERT_TRUE(tracked->face.has_value()) << "the state is held";
+    const double jaw = tracked->face->unit(Unit::jawOpen);
+    std::printf("brightness %s: %s, confidence %.2f, jawOpen %.2f (shown 0.5)\n",
+                divisor ? ("1/" + std::to_string(divisor)).c_str() : "0", to_string(tracked->landmarks.mode),
+                tracked->landmarks.confidence, jaw);
+    if (divisor == 1) lit_jaw = jaw;
+    if (divisor == 8) {
+      EXPECT_TRUE(tracked->landmarks.has_face());
+      EXPECT_NEAR(jaw, lit_jaw, 0.1);
+    }
+    if (divisor == 0) {
+      EXPECT_FALSE(tracked->landmarks.has_face()) << "a black frame has no face";
+      EXPECT_EQ(tracked->landmarks.confidence, 0.0f);
+    }
+    if (tracked->landmarks.has_face()) {
+      EXPECT_GT(tracked->landmarks.confidence, 0.0f);
+    }
+  }
+}
+
 // `persona track` on a folder of renders: a neutral start, then the jaw opening. Every frame has a face,
 // its landmarks, pose and 46 coefficients, at its time; the jaw coefficient follows the jaw. Measured:
 // jawOpen 0 on the neutral frames, then 0.07-0.49 for 0.2-0.7 shown (about 0.7 of it less 0.07: the
