@@ -24,3 +24,12 @@ if(TARGET persona_engine)
     target_compile_definitions(face_closed_loop_tests PRIVATE PERSONA_CLI="")
   endif()
 endif()
+
+# Pupils and gaze on engine renders with known eye-look coefficients (dlib landmarks, lavapipe).
+if(TARGET persona_engine)
+  persona_add_test(face_gaze_tests
+    SOURCES gaze_test.cpp
+    LIBS persona::face persona::video persona::engine
+    LABELS vulkan)
+  add_dependencies(face_gaze_tests persona_reference_head_assets)
+endif()

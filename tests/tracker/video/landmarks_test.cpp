@@ -22,15 +22,17 @@
 #include "persona/engine/gltf_loader.h"
 #include "persona/engine/retarget.h"
 #include "persona/tracker/landmarks.h"
+#include "support/reference_head_scene.h"
 #include "support/test_env.h"
 
 namespace persona {
 namespace {
 
+// The shared scene (tests/support) and the head's landmark annotation.
 struct Renderer {
   std::shared_ptr<AvatarAsset> asset;
   LandmarkAnnotation annotation;
-  std::unique_ptr<Engine> engine;
+  Engine* engine = nullptr;
   AvatarId id = 0;
   std::string error;  // why there is no renderer
 };
@@ -38,23 +40,15 @@ struct Renderer {
 Renderer& renderer() {
   static Renderer r = [] {
     Renderer x;
-    auto without = [&](std::string why) {
-      x.error = std::move(why);
-      return std::move(x);
-    };
-    const std::string head = std::string(PERSONA_ASSETS_BUILD_DIR) + "/reference_head.glb";
-    auto a = load_gltf(head);
-    if (!a) return without(a.error().describe());
-    x.asset = *a;
-    auto an = read_landmark_annotation(head);
-    if (!an) return without(an.error().describe());
-    x.annotation = *an;
-    auto e = Engine::create();
-    if (!e) return without("no Vulkan device: " + e.error().describe());
-    x.engine = std::move(*e);
-    auto id = x.engine->add_avatar(x.asset);
-    if (!id) return without(id.error().describe());
-    x.id = *id;
+    const test::ReferenceHeadScene& scene = test::reference_head_scene();
+    x.error = scene.error;
+    if (!x.error.empty()) return x;
+    x.asset = scene.asset;
+    x.engine = scene.engine.get();
+    x.id = scene.id;
+    auto an = read_landmark_annotation(std::string(PERSONA_ASSETS_BUILD_DIR) + "/reference_head.glb");
+    if (an) x.annotation = *an;
+    else x.error = an.error().describe();
     return x;
   }();
   return r;
