@@ -1,6 +1,6 @@
 // bench_tracking: medians of the video path's steps at 640x480 on renders of the reference head (a
 // talking, turning head): the landmark detector per tracked frame, dlib's shape predictor alone from
-// the same boxes (the floor any tracker built on it pays), the per-frame solve in video and joint
+// the same boxes and the packed one the detector uses (the floor of the landmark step), the per-frame solve in video and joint
 // mode, the identity fit and the deformation transfer of the 46 units. One thread. Results:
 // docs/perf.md.
 //
@@ -11,9 +11,13 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <fstream>
 #include <vector>
 
 #include <dlib/image_processing.h>
+#include <dlib/opencv/cv_image.h>
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "persona/assets/face_model.h"
 #include "persona/core/blendshapes.h"
@@ -24,6 +28,7 @@
 #include "persona/tracker/face.h"
 #include "persona/tracker/frame_solver.h"
 #include "persona/tracker/landmarks.h"
+#include "packed_shape_predictor.h"
 
 namespace {
 
@@ -90,8 +95,10 @@ int main(int argc, char** argv) {
   if (!detector) return fail(detector.error());
   dlib::shape_predictor predictor;
   dlib::deserialize(PERSONA_DLIB_LANDMARK_MODEL) >> predictor;
+  std::ifstream model_file(PERSONA_DLIB_LANDMARK_MODEL, std::ios::binary);
+  const PackedShapePredictor packed = PackedShapePredictor::deserialize(model_file);
   std::vector<FrameLandmarks> found;
-  std::vector<double> landmark_ms, predictor_ms;
+  std::vector<double> landmark_ms, predictor_ms, packed_ms;
   for (const VideoFrame& f : video) {
     const auto t0 = Clock::now();
     auto r = (*detector)->process(f);
@@ -111,6 +118,12 @@ int main(int argc, char** argv) {
     const dlib::full_object_detection shape = predictor(img, box);
     predictor_ms.push_back(ms_since(t1));
     if (shape.num_parts() != 68) return fail(Error{ErrorCode::internal, "predictor gave no shape", "bench_tracking"});
+    cv::Mat grey;
+    cv::cvtColor(cv::Mat(f.height, f.width, CV_8UC3, const_cast<std::uint8_t*>(f.rgb.data())), grey, cv::COLOR_RGB2GRAY);
+    const auto t2 = Clock::now();
+    const dlib::full_object_detection packed_shape = packed(dlib::cv_image<unsigned char>(grey), box);
+    packed_ms.push_back(ms_since(t2));
+    if (packed_shape.num_parts() != 68) return fail(Error{ErrorCode::internal, "packed predictor gave no shape", "bench_tracking"});
     found.push_back(*r);
   }
 
@@ -156,6 +169,7 @@ int main(int argc, char** argv) {
   std::printf("| step | median ms |\n|---|---|\n");
   std::printf("| landmarks per tracked frame (detector: predictor + check) | %.2f |\n", median(landmark_ms));
   std::printf("| dlib shape predictor alone | %.2f |\n", median(predictor_ms));
+  std::printf("| packed shape predictor alone (the detector's) | %.2f |\n", median(packed_ms));
   std::printf("| per-frame solve, video | %.2f |\n", median(video_ms));
   std::printf("| per-frame solve, joint | %.2f |\n", median(joint_ms));
   std::printf("| landmarks + joint solve | %.2f |\n", median(landmark_ms) + median(joint_ms));

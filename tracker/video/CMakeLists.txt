@@ -1,7 +1,7 @@
 # persona_video: frames in (OpenCV: video files, image sequences, host buffers) and 68 facial landmarks
 # per frame behind an interface (dlib: HOG detector to acquire, shape predictor to track).
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs videoio)
-add_library(persona_video frames.cpp dlib_landmarks.cpp pupils.cpp)
+add_library(persona_video frames.cpp dlib_landmarks.cpp packed_shape_predictor.cpp pupils.cpp)
 add_library(persona::video ALIAS persona_video)
 target_include_directories(persona_video PUBLIC ${PROJECT_SOURCE_DIR}/tracker/include)
 target_include_directories(persona_video SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})

@@ -1,6 +1,6 @@
 // The dlib landmark detector: HOG frontal face detector on a downscaled frame to acquire, then the
-// 68-point shape predictor (Kazemi and Sullivan's regression trees) from a box derived from the previous
-// frame's landmarks. Each tracked frame is checked by running the detector once more on a small crop
+// 68-point shape predictor (Kazemi and Sullivan's regression trees, packed: packed_shape_predictor.h)
+// from a box derived from the previous frame's landmarks. Each tracked frame is checked by running the detector once more on a small crop
 // around the tracked face (a fraction of a full detection's cost): its score is the confidence; a fit
 // whose box disagrees with the detector's starts again from the detector's box, and a face the
 // detector no longer sees re-acquires on the whole frame.
@@ -8,6 +8,7 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <limits>
 
 #include <dlib/image_processing.h>
@@ -16,6 +17,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "packed_shape_predictor.h"
 #include "persona/core/log.h"
 #include "persona/tracker/landmarks.h"
 
@@ -30,6 +32,15 @@ float confidence_from_score(double score) { return float(1.0 / (1.0 + std::exp(-
 // 80), in a crop this much wider than the box.
 constexpr double kCheckBoxPixels = 96.0;
 constexpr double kCheckCropFactor = 1.6;
+// The check looks for the face only at the scales it can have: the detector's 80-pixel window finds
+// faces of about 80, 96 and 115 pixels at the crop's first three pyramid levels (each 5/6 of the one
+// before), and the expected face is 96; the levels beyond, for faces of 138 pixels and more, are
+// skipped (0.4 ms of a tracked frame). Two levels would save 0.3 ms more but lower the scores of
+// faces a little larger than expected (lowest confidence on the test sequence 0.82 instead of 0.93).
+constexpr unsigned long kCheckPyramidLevels = 3;
+// Tracked frames convert to grey only a region around the previous face, this many of its tracking
+// boxes wide: it holds the predictor's samples and the check's crop (1.6 boxes around the new face).
+constexpr float kTrackedRegionBoxes = 2.2f;
 // Below this overlap between the detector's box and the tracked ones, the fit has drifted. On the
 // renders' tracked frames the overlaps are 0.74-0.89; a 45-pixel jump of a 170-pixel face gives 0.58.
 constexpr float kAgreeingOverlap = 0.65f;
@@ -53,22 +64,36 @@ dlib::rectangle to_dlib(const FaceBox& b) {
                          long(std::lround(b.left + b.width)) - 1, long(std::lround(b.top + b.height)) - 1);
 }
 
+// The frontal detector limited to the first `levels` levels of its image pyramid.
+dlib::frontal_face_detector with_pyramid_levels(const dlib::frontal_face_detector& full, unsigned long levels) {
+  dlib::frontal_face_detector::image_scanner_type scanner;  // not copyable: its settings are
+  scanner.copy_configuration(full.get_scanner());
+  scanner.set_max_pyramid_levels(levels);
+  std::vector<dlib::frontal_face_detector::feature_vector_type> weights;
+  for (unsigned long i = 0; i < full.num_detectors(); ++i) weights.push_back(full.get_w(i));
+  return dlib::frontal_face_detector(scanner, full.get_overlap_tester(), weights);
+}
+
 class DlibLandmarkDetector final : public LandmarkDetector {
  public:
-  DlibLandmarkDetector(const DlibLandmarkConfig& config, dlib::shape_predictor predictor)
-      : config_(config), predictor_(std::move(predictor)), detector_(dlib::get_frontal_face_detector()) {}
+  DlibLandmarkDetector(const DlibLandmarkConfig& config, PackedShapePredictor predictor)
+      : config_(config),
+        predictor_(std::move(predictor)),
+        detector_(dlib::get_frontal_face_detector()),
+        check_detector_(with_pyramid_levels(detector_, kCheckPyramidLevels)) {}
 
   Result<FrameLandmarks> process(const VideoFrame& frame) override {
     if (frame.empty() || frame.rgb.size() != std::size_t(frame.width) * std::size_t(frame.height) * 3)
       return Error{ErrorCode::invalid_argument, "the frame's pixels do not match its size", "landmarks"};
     return capture([&] {
       const cv::Mat rgb(frame.height, frame.width, CV_8UC3, const_cast<std::uint8_t*>(frame.rgb.data()));
-      cv::cvtColor(rgb, grey_, cv::COLOR_RGB2GRAY);
       if (tracking_) {
+        to_grey(rgb, tracked_region(rgb.size()));
         FrameLandmarks tracked = track(frame.time_s);
         if (tracked.has_face()) return tracked;
         log::debug("landmarks at {:.3f} s: the tracked face is lost, re-acquiring", frame.time_s);
       }
+      to_grey(rgb, cv::Rect(0, 0, rgb.cols, rgb.rows));
       return acquire(frame.time_s);
     });
   }
@@ -76,13 +101,31 @@ class DlibLandmarkDetector final : public LandmarkDetector {
   void reset() override { tracking_ = false; }
 
  private:
+  // The part of the frame around the previous face that a tracked frame needs.
+  cv::Rect tracked_region(cv::Size frame) const {
+    const FaceBox b = tracking_box(previous_);
+    const glm::vec2 c = b.centre();
+    const float half = 0.5f * kTrackedRegionBoxes * b.width;
+    const int x0 = std::max(0, int(std::floor(c.x - half))), y0 = std::max(0, int(std::floor(c.y - half)));
+    const int x1 = std::min(frame.width, int(std::ceil(c.x + half))), y1 = std::min(frame.height, int(std::ceil(c.y + half)));
+    return x1 > x0 && y1 > y0 ? cv::Rect(x0, y0, x1 - x0, y1 - y0) : cv::Rect(0, 0, frame.width, frame.height);
+  }
+
+  // grey_ holds `region` of the frame (its origin at grey_origin_), converted into the same buffer
+  // each frame.
+  void to_grey(const cv::Mat& rgb, const cv::Rect& region) {
+    cv::cvtColor(rgb(region), grey_, cv::COLOR_RGB2GRAY);
+    grey_origin_ = {float(region.x), float(region.y)};
+  }
+
   Landmarks68 predict(const FaceBox& box) {
     dlib::cv_image<unsigned char> image(grey_);
-    const dlib::full_object_detection shape = predictor_(image, to_dlib(box));
+    const FaceBox local{box.left - grey_origin_.x, box.top - grey_origin_.y, box.width, box.height};
+    const dlib::full_object_detection shape = predictor_(image, to_dlib(local));
     Landmarks68 points{};
     for (unsigned k = 0; k < unsigned(kLandmarkCount); ++k)
       // A dlib part is a pixel index; its centre is at +0.5 in persona's convention.
-      points[k] = {float(shape.part(k).x()) + 0.5f, float(shape.part(k).y()) + 0.5f};
+      points[k] = glm::vec2(float(shape.part(k).x()) + 0.5f, float(shape.part(k).y()) + 0.5f) + grey_origin_;
     return points;
   }
 
@@ -160,7 +203,7 @@ class DlibLandmarkDetector final : public LandmarkDetector {
     if (!(expected.width > 4.0f)) return out;
     const double s = kCheckBoxPixels / expected.width;
     const double half = 0.5 * kCheckCropFactor * expected.width;
-    const glm::vec2 c = expected.centre();
+    const glm::vec2 c = expected.centre() - grey_origin_;
     const int x0 = std::max(0, int(std::floor(c.x - half))), y0 = std::max(0, int(std::floor(c.y - half)));
     const int x1 = std::min(grey_.cols, int(std::ceil(c.x + half))), y1 = std::min(grey_.rows, int(std::ceil(c.y + half)));
     if (x1 - x0 < 8 || y1 - y0 < 8) return out;
@@ -169,11 +212,11 @@ class DlibLandmarkDetector final : public LandmarkDetector {
                s < 1.0 ? cv::INTER_AREA : cv::INTER_LINEAR);
     std::vector<dlib::rect_detection> found;
     // A lowered threshold so that weak faces still give a score (the confidence says how weak).
-    detector_(dlib::cv_image<unsigned char>(crop), found, -1.0);
+    check_detector_(dlib::cv_image<unsigned char>(crop), found, -1.0);
     out.score = -std::numeric_limits<double>::infinity();
     for (const auto& d : found) {
       const FaceBox b = from_dlib(d.rect, 1.0 / s);
-      const FaceBox in_frame{b.left + float(x0), b.top + float(y0), b.width, b.height};
+      const FaceBox in_frame{b.left + float(x0) + grey_origin_.x, b.top + float(y0) + grey_origin_.y, b.width, b.height};
       const float overlap = iou(in_frame, expected);
       if (overlap > 1.0f / 3.0f && d.detection_confidence > out.score) {
         out.found = true;
@@ -186,9 +229,11 @@ class DlibLandmarkDetector final : public LandmarkDetector {
   }
 
   DlibLandmarkConfig config_;
-  dlib::shape_predictor predictor_;
+  PackedShapePredictor predictor_;
   dlib::frontal_face_detector detector_;
+  dlib::frontal_face_detector check_detector_;
   cv::Mat grey_;
+  glm::vec2 grey_origin_{0.0f};
   Landmarks68 previous_{};
   bool tracking_ = false;
 };
@@ -240,11 +285,15 @@ Result<std::unique_ptr<LandmarkDetector>> make_dlib_landmark_detector(const Dlib
   if (config.acquire_width < 80) return Error{ErrorCode::invalid_argument, "acquire_width below the detector's 80-pixel window", "landmarks"};
   return capture([&]() -> std::unique_ptr<LandmarkDetector> {
     const auto start = std::chrono::steady_clock::now();
-    dlib::shape_predictor predictor;
+    std::ifstream in(path, std::ios::binary);
+    if (!in) fail(ErrorCode::not_found, "cannot open the landmark model", path);
+    PackedShapePredictor predictor;
     try {
-      dlib::deserialize(path) >> predictor;
+      predictor = PackedShapePredictor::deserialize(in);
     } catch (const dlib::error& e) {
       fail(ErrorCode::invalid_data, std::string("not a dlib shape predictor: ") + e.what(), path);
+    } catch (const std::bad_alloc&) {
+      fail(ErrorCode::invalid_data, "not a dlib shape predictor (sizes beyond memory)", path);
     }
     if (predictor.num_parts() != unsigned(kLandmarkCount))
       fail(ErrorCode::invalid_data, "the model predicts " + std::to_string(predictor.num_parts()) + " points, not 68",

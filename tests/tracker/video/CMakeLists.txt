@@ -16,3 +16,7 @@ persona_add_test(video_landmarks_tests
   LIBS persona::video persona::reference_head persona::engine PkgConfig::DLIB blas lapack
   LABELS vulkan)
 add_dependencies(video_landmarks_tests persona_reference_head_assets)
+# The packed shape predictor is the detector's own (tracker/video), compared with dlib's here.
+target_include_directories(video_landmarks_tests PRIVATE ${PROJECT_SOURCE_DIR}/tracker/video)
+target_include_directories(video_landmarks_tests SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+target_link_libraries(video_landmarks_tests PRIVATE ${OpenCV_LIBS})

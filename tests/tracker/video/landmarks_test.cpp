@@ -11,16 +11,19 @@
 #include <filesystem>
 #include <fstream>
 #include <numbers>
+#include <sstream>
 
 #include <dlib/image_processing.h>
 #include <dlib/image_processing/frontal_face_detector.h>
 #include <glm/gtc/matrix_transform.hpp>
+#include <opencv2/core.hpp>
 
 #include "persona/assets/face_model.h"
 #include "persona/assets/rendered_landmarks.h"
 #include "persona/engine/engine.h"
 #include "persona/engine/gltf_loader.h"
 #include "persona/engine/retarget.h"
+#include "packed_shape_predictor.h"
 #include "persona/tracker/landmarks.h"
 #include "support/reference_head_scene.h"
 #include "support/test_env.h"
@@ -362,6 +365,52 @@ TEST(DlibLandmarks, NoFaceIsReportedAndTheFaceReacquired) {
   auto again = detector->process(render({-5, 0, {}, {}, 0.16}).frame);
   ASSERT_TRUE(again.ok());
   EXPECT_EQ(again->mode, LandmarkMode::acquired);
+}
+
+// The packed predictor the detector uses against dlib's own on the same renders and boxes: the
+// same parts, to the pixel (the same arithmetic in the same order), at a fraction of the time.
+TEST(PackedShapePredictor, MatchesDlib) {
+  ASSERT_TRUE(renderer().error.empty()) << renderer().error;
+  ASSERT_TRUE(test::installed(PERSONA_DLIB_LANDMARK_MODEL, "libdlib-data"));
+  dlib::shape_predictor reference;
+  dlib::deserialize(PERSONA_DLIB_LANDMARK_MODEL) >> reference;
+  std::ifstream in(PERSONA_DLIB_LANDMARK_MODEL, std::ios::binary);
+  const PackedShapePredictor packed = PackedShapePredictor::deserialize(in);
+  ASSERT_EQ(packed.num_parts(), reference.num_parts());
+  dlib::frontal_face_detector detector = dlib::get_frontal_face_detector();
+  std::vector<double> dlib_ms, packed_ms;
+  int compared = 0;
+  for (const Shot& s : {Shot{0, 0, {}, {}, 0}, Shot{25, -10, {}, {{"jawOpen", 0.5f}}, 0},
+                        Shot{-20, 12, {0.02f, 0.01f}, {{"mouthSmileLeft", 1.0f}}, 0}}) {
+    const Rendered r = render(s);
+    ASSERT_FALSE(r.frame.empty());
+    const auto img = grey_of(r.frame);
+    const std::vector<dlib::rectangle> faces = detector(img);
+    ASSERT_EQ(faces.size(), 1u);
+    cv::Mat grey(int(img.nr()), int(img.nc()), CV_8U);
+    for (long y = 0; y < img.nr(); ++y)
+      for (long x = 0; x < img.nc(); ++x) grey.at<std::uint8_t>(int(y), int(x)) = img[y][x];
+    // The detector's box, and boxes shifted and scaled from it, as tracking gives them.
+    for (const dlib::rectangle& box : {faces[0], dlib::translate_rect(faces[0], 9, -6),
+                                       dlib::centered_rect(faces[0], faces[0].width() * 11 / 10, faces[0].height() * 11 / 10)}) {
+      auto t0 = std::chrono::steady_clock::now();
+      const dlib::full_object_detection a = reference(img, box);
+      dlib_ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+      t0 = std::chrono::steady_clock::now();
+      const dlib::full_object_detection b = packed(dlib::cv_image<unsigned char>(grey), box);
+      packed_ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+      ASSERT_EQ(a.num_parts(), b.num_parts());
+      for (unsigned long k = 0; k < a.num_parts(); ++k) EXPECT_EQ(a.part(k), b.part(k)) << "part " << k;
+      ++compared;
+    }
+  }
+  std::sort(dlib_ms.begin(), dlib_ms.end());
+  std::sort(packed_ms.begin(), packed_ms.end());
+  std::printf("%d predictions identical; median %.2f ms with dlib's predictor, %.2f ms packed\n", compared,
+              dlib_ms[dlib_ms.size() / 2], packed_ms[packed_ms.size() / 2]);
+  // A corrupt model is an error, not a crash.
+  std::istringstream junk(std::string("\x01\x02\x03 not a model", 16));
+  EXPECT_THROW(PackedShapePredictor::deserialize(junk), dlib::serialization_error);
 }
 
 TEST(DlibLandmarks, BadInputIsAnError) {
