@@ -23,6 +23,10 @@ constexpr float kCanonicalEyeWidth = 48.0f;
 // the reference head's renders the iris's error falls from 4.9 to 3.5 px mean, grown 0 to 6). The lash
 // lines this takes in are dark but long, which the kernel's flanks count against.
 constexpr int kContourGrowth = 6;
+// eye_blink's contrast cue: the share of the open eye's iris-sclera contrast left at which the eye
+// counts as closed, and from which as open (renders: 0.22 of it left closed, 0.69 at eyeBlink 0.75).
+constexpr float kClosedContrastShare = 0.3f;
+constexpr float kOpenContrastShare = 0.7f;
 // The sclera flanks of the iris kernel: out to this many iris radii on either side, over this many
 // iris radii above and below the centre line.
 constexpr float kFlankReach = 1.7f;
@@ -196,6 +200,15 @@ float eye_aspect_ratio(const Landmarks68& points, EyeSide side) {
   const float width = length(c[3] - c[0]);
   if (!(width > 0.0f)) return 0.0f;
   return (length(c[1] - c[5]) + length(c[2] - c[4])) / (2.0f * width);
+}
+
+float eye_blink(const Pupil& pupil, const Pupil& open, const PupilConfig& config) {
+  if (pupil.status == PupilStatus::closed || pupil.status == PupilStatus::no_iris) return 1.0f;
+  if (pupil.status != PupilStatus::found || open.status != PupilStatus::found || !(open.contrast > 0.0f)) return 0.0f;
+  const float span = open.aspect_ratio - config.closed_aspect_ratio;
+  const float lids = span > 0.0f ? std::clamp((open.aspect_ratio - pupil.aspect_ratio) / span, 0.0f, 1.0f) : 0.0f;
+  const float no_white = 1.0f - smoothstep(kClosedContrastShare, kOpenContrastShare, pupil.contrast / open.contrast);
+  return std::max(lids, no_white);
 }
 
 const char* to_string(PupilStatus status) {

@@ -18,6 +18,7 @@
 #include "persona/core/blendshapes.h"
 #include "persona/engine/deform.h"
 #include "persona/tracker/eyes.h"
+#include "persona/tracker/frame_solver.h"
 #include "persona/tracker/gaze.h"
 #include "persona/tracker/landmarks.h"
 #include "support/reference_head_scene.h"
@@ -337,6 +338,85 @@ TEST(Gaze, ClosedEyesKeepTheGaze) {
   EXPECT_EQ((*gaze)[EyeSide::left].in, (*gaze)[EyeSide::right].out);
   EXPECT_EQ((*gaze)[EyeSide::left].out, (*gaze)[EyeSide::right].in);
   EXPECT_GT((*gaze)[EyeSide::right].out, 0.5);
+}
+
+// Blinks on renders: what each cue says as eyeBlink goes 0, 0.25, 0.5, 0.75, 1 (head frontal, dlib
+// tracking from the neutral frame as a tracker does): dlib's eye aspect ratio, the per-frame solve's
+// eyeBlink (video mode, identity fit and transfer on the neutral frame), the pupils' iris-sclera
+// contrast, and eye_blink from both. Measured: dlib hardly closes its lid points (aspect ratio 0.40
+// open, 0.36-0.43 half-closed, 0.32 closed), so the solve's eyeBlink is 0.00 in every frame (mean
+// error 0.50); the contrast goes 0.55, 0.49, 0.39, 0.38, 0.12, and eye_blink (against the neutral
+// frame's pupils) gives 0.06, 0.16, 0.04,
+// 0.16, 1.00 (mean error 0.24: closed eyes are seen, partly closed ones are not). Bounds: eye_blink at
+// most 0.1 open and at least 0.9 closed, mean error at most 0.30; closed: contrast under 0.22,
+// confidence under 0.1, and dlib's aspect ratio still above 0.6 of open (so that this test notices
+// when a detector starts seeing blinks); the solve's eyeBlink under 0.3 closed; open: contrast over
+// 0.35 and confidence over 0.9.
+TEST(Blink, WhatTheLandmarksAndThePupilsSee) {
+  ASSERT_TRUE(scene().error.empty()) << scene().error;
+  auto tracker = make_dlib_landmark_detector();
+  ASSERT_TRUE(tracker.ok());
+  const Rendered neutral = render({0, 0, {}});
+  auto first = (*tracker)->process(neutral.frame);
+  ASSERT_TRUE(first.ok() && first->has_face());
+  auto fit = fit_identity(model(), first->points, neutral.camera);
+  ASSERT_TRUE(fit.ok());
+  auto transfer = DeformationTransfer::create(model(), fit->neutral);
+  ASSERT_TRUE(transfer.ok());
+  auto units = transfer->transfer_units();
+  ASSERT_TRUE(units.ok());
+  auto solver = FrameSolver::create(model(), UserFace{fit->neutral, *units}, neutral.camera);
+  ASSERT_TRUE(solver.ok());
+  FrameState state = solver->start_state(fit->pose);
+  const float open_ear = eye_aspect_ratio(first->points, EyeSide::right);
+  auto open = locate_pupils(neutral.frame, *first);
+  ASSERT_TRUE(open.ok());
+  double blink_error = 0, solve_error = 0;
+  int eyes = 0;
+  for (float blink : {0.0f, 0.25f, 0.5f, 0.75f, 1.0f}) {
+    const Rendered r = render({0, 0, {{"eyeBlinkLeft", blink}, {"eyeBlinkRight", blink}}});
+    auto lm = (*tracker)->process(r.frame);
+    ASSERT_TRUE(lm.ok() && lm->has_face());
+    auto solved = solver->solve(&lm->points, nullptr, state);
+    ASSERT_TRUE(solved.ok());
+    state = *solved;
+    auto pupils = locate_pupils(r.frame, *lm);
+    ASSERT_TRUE(pupils.ok());
+    const double solve_blink = 0.5 * (solved->coefficients[Eigen::Index(Unit::eyeBlink_L)] +
+                                      solved->coefficients[Eigen::Index(Unit::eyeBlink_R)]);
+    std::array<float, 2> measured{};
+    for (EyeSide side : {EyeSide::right, EyeSide::left})
+      measured[std::size_t(side)] = eye_blink((*pupils)[side], (*open)[side]);
+    for (float m : measured) {
+      blink_error += std::abs(double(m - blink)), solve_error += std::abs(solve_blink - double(blink));
+      ++eyes;
+    }
+    std::printf("eyeBlink %.2f: eye_blink %.2f / %.2f; dlib aspect ratio %.3f / %.3f, solved eyeBlink %.2f, contrast "
+                "%.2f / %.2f, pupil confidence %.2f / %.2f\n", double(blink), double(measured[0]), double(measured[1]), double((*pupils)[EyeSide::right].aspect_ratio),
+                double((*pupils)[EyeSide::left].aspect_ratio), solve_blink, double((*pupils)[EyeSide::right].contrast),
+                double((*pupils)[EyeSide::left].contrast), double((*pupils)[EyeSide::right].confidence),
+                double((*pupils)[EyeSide::left].confidence));
+    for (const Pupil& p : pupils->eyes) {
+      if (blink == 0.0f) {
+        EXPECT_GT(p.contrast, 0.35f);
+        EXPECT_GT(p.confidence, 0.9f);
+      }
+      if (blink == 1.0f) {
+        EXPECT_LT(p.contrast, 0.22f);
+        EXPECT_LT(p.confidence, 0.1f);
+        EXPECT_GT(p.aspect_ratio, 0.6f * open_ear);
+      }
+    }
+    if (blink == 1.0f) {
+      EXPECT_LT(solve_blink, 0.3);
+      for (float m : measured) EXPECT_GE(m, 0.9f);
+    }
+    if (blink == 0.0f) {
+      for (float m : measured) EXPECT_LE(m, 0.1f);
+    }
+  }
+  std::printf("mean eyeBlink error: eye_blink %.3f, the per-frame solve %.3f\n", blink_error / eyes, solve_error / eyes);
+  EXPECT_LE(blink_error / eyes, 0.30);
 }
 
 TEST(Gaze, BadInputIsAnError) {

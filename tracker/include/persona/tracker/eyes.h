@@ -71,4 +71,14 @@ struct PupilConfig {
 Result<FramePupils> locate_pupils(const VideoFrame& frame, const FrameLandmarks& landmarks,
                                   const PupilConfig& config = {});
 
+// eyeBlink of one eye in [0, 1] from its pupil against the same eye open (`open`: its pupil on a
+// neutral frame, e.g. the identity fit's), the larger of two cues: how far the aspect ratio has
+// fallen from open towards closed_aspect_ratio, and how much of the open eye's iris-sclera contrast
+// is gone (none left below 30% of it: 1; 70% or more: 0). The second is there because a landmark
+// detector may not close its lid points on a closed eye (dlib on the reference head's renders:
+// tracker/video/README.md); being relative, it holds for faces whose sclera shows little contrast
+// at all. 1 for an eye found closed or without an iris; 0 when it could not be searched (too small,
+// outside the frame) or `open` was not measured.
+float eye_blink(const Pupil& pupil, const Pupil& open, const PupilConfig& config = {});
+
 }  // namespace persona
