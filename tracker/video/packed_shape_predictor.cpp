@@ -8,7 +8,16 @@ namespace {
 
 // How many trees ahead the leaf sum prefetches: enough to cover a memory latency with the adds of
 // the trees in between (each leaf is 9 cache lines).
-constexpr unsigned long kPrefetchTrees = 4;
+constexpr unsigned long kPrefetchTrees = 8;
+
+// shape += leaf, in blocks of 8 that the compiler turns into vector adds (element by element, so the
+// sums are the same as dlib's).
+void add(float* __restrict shape, const float* __restrict leaf, unsigned long dims) {
+  unsigned long d = 0;
+  for (; d + 8 <= dims; d += 8)
+    for (unsigned long k = 0; k < 8; ++k) shape[d + k] += leaf[d + k];
+  for (; d < dims; ++d) shape[d] += leaf[d];
+}
 
 }  // namespace
 
@@ -86,8 +95,7 @@ dlib::full_object_detection PackedShapePredictor::operator()(const dlib::cv_imag
         const char* next = reinterpret_cast<const char*>(leaves + leaf_of[t + kPrefetchTrees]);
         for (unsigned long b = 0; b < dims * sizeof(float); b += 64) __builtin_prefetch(next + b);
       }
-      const float* leaf = leaves + leaf_of[t];
-      for (unsigned long d = 0; d < dims; ++d) shape[d] += leaf[d];
+      add(shape, leaves + leaf_of[t], dims);
     }
   }
   const dlib::point_transform_affine to_image = dlib::impl::unnormalizing_tform(box);
