@@ -6,6 +6,12 @@ persona_add_test(video_frames_tests
   LIBS persona::video persona::audio ${OpenCV_LIBS}
   LABELS cpu SANITIZE)
 target_include_directories(video_frames_tests SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+# Pupils on drawn eyes (CPU, also under ASan + UBSan).
+persona_add_test(video_pupils_tests
+  SOURCES pupils_test.cpp
+  LIBS persona::video ${OpenCV_LIBS}
+  LABELS cpu SANITIZE)
+target_include_directories(video_pupils_tests SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 
 if(PERSONA_SANITIZE_ONLY OR NOT TARGET persona_reference_head_assets OR NOT TARGET persona_engine)
   return()
