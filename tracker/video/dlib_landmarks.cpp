@@ -1,9 +1,9 @@
 // The dlib landmark detector: HOG frontal face detector on a downscaled frame to acquire, then the
 // 68-point shape predictor (Kazemi and Sullivan's regression trees, packed: packed_shape_predictor.h)
-// from a box derived from the previous frame's landmarks. Each tracked frame is checked by running the detector once more on a small crop
-// around the tracked face (a fraction of a full detection's cost): its score is the confidence; a fit
-// whose box disagrees with the detector's starts again from the detector's box, and a face the
-// detector no longer sees re-acquires on the whole frame.
+// from a box derived from the previous frame's landmarks. Each tracked frame is checked by running the
+// detector once more on a small crop around the tracked face (a fraction of a full detection's cost):
+// its score is the confidence; a fit whose box disagrees with the detector's starts again from the
+// detector's box, and a face the detector no longer sees re-acquires on the whole frame.
 #include <algorithm>
 #include <chrono>
 #include <cmath>

@@ -1,9 +1,9 @@
 // Pupils inside the landmarks' eye contours. Each eye's region is converted to grey and resampled so
 // that the eye is a fixed number of pixels wide; the iris is the darkest part of the opening, so a disc
-// of the iris's expected size is matched against the darkness inside the opening (dark pixels count
-// for, bright ones against, pixels under the lids not at all). A disc that hangs over a lid loses
-// nothing, and one that covers sclera loses, so the best disc is centred on the iris even when the lids
-// hide part of it.
+// of the iris's expected size, flanked by sclera, is matched against the darkness inside the opening
+// (dark pixels count for, bright ones against, pixels under the lids not at all). A disc that hangs
+// over a lid loses nothing, and one that covers sclera loses, so the best disc is centred on the iris
+// even when the lids hide part of it.
 #include <algorithm>
 #include <cmath>
 
@@ -20,8 +20,8 @@ namespace {
 constexpr float kCanonicalEyeWidth = 48.0f;
 // The search region is the contour grown by this many canonical pixels (an eighth of the eye's width):
 // the landmarks' lids often lie inside the real opening, above the iris when the eye looks down (on
-// the reference head's renders the iris's error falls from 4.9 to 3.5 px mean, grown 0 to 6). The lash
-// lines this takes in are dark but long, which the kernel's flanks count against.
+// the reference head's renders the iris's mean error is 3.5 px grown by 6, 4.9 px shrunk by 2). The
+// lash lines this takes in are dark but long, which the kernel's flanks count against.
 constexpr int kContourGrowth = 6;
 // eye_blink's contrast cue: the share of the open eye's iris-sclera contrast left at which the eye
 // counts as closed, and from which as open (renders: 0.22 of it left closed, 0.69 at eyeBlink 0.75).
@@ -39,10 +39,10 @@ float smoothstep(float e0, float e1, float x) {
   return t * t * (3.0f - 2.0f * t);
 }
 
-// The disc centre (canonical pixels) that gathers the most darkness, and the iris-sclera contrast.
+// The kernel's best centre (canonical pixels), and the iris-sclera contrast there.
 struct DiscMatch {
   glm::vec2 centre{0.0f};
-  float contrast = 0.0f;  // (opening's bright mean - disc's dark mean) / 255
+  float contrast = 0.0f;  // (flanks' mean grey - disc's mean grey) / 255, inside the opening
   bool ok = false;
 };
 
@@ -149,10 +149,10 @@ Pupil locate_one(const cv::Mat& rgb, const Landmarks68& points, EyeSide side, co
     out.status = PupilStatus::closed;
     return out;
   }
-  // The region: the contour's bounds plus a margin, clipped to the frame.
+  // The region: the contour's bounds plus the growth below, clipped to the frame.
   glm::vec2 lo = contour[0], hi = contour[0];
   for (const glm::vec2& p : contour) lo = glm::min(lo, p), hi = glm::max(hi, p);
-  const float margin = 0.1f * width;
+  const float margin = float(kContourGrowth + 1) / kCanonicalEyeWidth * width;
   const int x0 = std::max(0, int(std::floor(lo.x - margin))), y0 = std::max(0, int(std::floor(lo.y - margin)));
   const int x1 = std::min(rgb.cols, int(std::ceil(hi.x + margin))), y1 = std::min(rgb.rows, int(std::ceil(hi.y + margin)));
   if (x1 - x0 < 2 || y1 - y0 < 2) {
@@ -172,8 +172,8 @@ Pupil locate_one(const cv::Mat& rgb, const Landmarks68& points, EyeSide side, co
   }
   cv::Mat opening(grey.size(), CV_8U, cv::Scalar(0));
   cv::fillConvexPoly(opening, polygon.data(), 6, cv::Scalar(255));
-  const int grow = kContourGrowth;
-  cv::dilate(opening, opening, cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * grow + 1, 2 * grow + 1)));
+  cv::dilate(opening, opening,
+             cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * kContourGrowth + 1, 2 * kContourGrowth + 1)));
   const DiscMatch m = match_disc(grey, opening, config.iris_radius_per_eye_width * kCanonicalEyeWidth);
   if (!m.ok) {
     out.status = PupilStatus::no_iris;

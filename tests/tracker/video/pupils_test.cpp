@@ -69,7 +69,7 @@ Drawn draw(float iris_dx, bool open = true, glm::vec2 shift = {0.0f, 0.0f}) {
   return out;
 }
 
-// Measured: the iris centre within 0.11 px of where it was drawn (0 and +-8 px off centre), confidence
+// Measured: the iris centre within 0.12 px of where it was drawn (0 and +-8 px off centre), confidence
 // 1 (aspect ratio 0.40, contrast 0.72). Bounds: 1 px, confidence over 0.9.
 TEST(Pupils, FindsADrawnIris) {
   for (float dx : {-8.0f, 0.0f, 8.0f}) {
