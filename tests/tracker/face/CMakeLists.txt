@@ -40,3 +40,12 @@ persona_add_test(grid_tracking_tests
   LIBS persona::face persona::video persona::speech persona::audio persona::animation
   LABELS shared)
 add_dependencies(grid_tracking_tests persona_reference_head_assets)
+
+# Pupils and gaze on engine renders with known eye-look coefficients (dlib landmarks, lavapipe).
+if(TARGET persona_engine)
+  persona_add_test(face_gaze_tests
+    SOURCES gaze_test.cpp
+    LIBS persona::face persona::video persona::engine
+    LABELS vulkan)
+  add_dependencies(face_gaze_tests persona_reference_head_assets)
+endif()
