@@ -2,7 +2,9 @@
 // transfer -> per-frame solve -> FaceState.
 #include "persona/tracker/tracker.h"
 
+#include <algorithm>
 #include <cmath>
+#include <utility>
 
 #include "persona/core/blendshapes.h"
 #include "persona/core/log.h"
@@ -38,7 +40,9 @@ Result<Tracker> Tracker::create(const FaceModel& model, std::unique_ptr<Landmark
   return tracker;
 }
 
-Result<void> Tracker::start_from_neutral(const Landmarks68& points, double time_s) {
+Result<void> Tracker::start_from_neutral(const VideoFrame& frame, const FrameLandmarks& landmarks) {
+  const Landmarks68& points = landmarks.points;
+  const double time_s = frame.time_s;
   auto fit = fit_identity(*model_, points, camera_, config_.identity);
   if (!fit) return fit.error();
   // A face that is not neutral is fitted all the same (its expression goes into the identity, and every
@@ -75,8 +79,39 @@ Result<void> Tracker::start_from_neutral(const Landmarks68& points, double time_
   if (!solver) return solver.error();
   solver_.emplace(std::move(*solver));
   state_ = solver_->start_state(fit->pose);
+  if (config_.eyes_from_pupils) {
+    auto open = locate_pupils(frame, landmarks, config_.pupils);
+    if (!open) return open.error();
+    open_eyes_ = *open;
+  }
   log::info("track: identity fitted at {:.3f} s ({:.2f} px rms)", time_s, fit->rms_px);
   return {};
+}
+
+// The eye-look units move only the eyeballs, which are not in the face model, so the solve cannot see
+// gaze; the pupils can. The eye corners the gaze is measured from are the solved face's, projected (they
+// sit closer to the truth than the detector's: tracker/face/README.md).
+Result<FramePupils> Tracker::apply_eyes(const VideoFrame& frame, const FrameLandmarks& landmarks) {
+  auto pupils = locate_pupils(frame, landmarks, config_.pupils);
+  if (!pupils) return pupils.error();
+  const UserFace& face = solver_->face();
+  Eigen::VectorXf shape = face.neutral;
+  for (int v : state_.landmark_vertices) {
+    const Eigen::Index r = Eigen::Index(3) * v;
+    shape.segment<3>(r) += face.units.middleRows(r, 3) * state_.coefficients.cast<float>();
+  }
+  const Landmarks68 corners = project_vertices(shape, state_.landmark_vertices, state_.pose, camera_);
+  auto gaze = estimate_gaze(corners, *pupils, state_.pose, gaze_ ? &*gaze_ : nullptr, config_.gaze);
+  if (!gaze) return gaze.error();
+  if (auto set = set_gaze_units(*gaze, state_.coefficients); !set) return set.error();
+  gaze_ = *gaze;
+  if (open_eyes_) {
+    for (auto [side, unit] : {std::pair{EyeSide::left, Unit::eyeBlink_L}, std::pair{EyeSide::right, Unit::eyeBlink_R}}) {
+      double& blink = state_.coefficients[Eigen::Index(unit)];
+      blink = std::max(blink, double(eye_blink((*pupils)[side], (*open_eyes_)[side], config_.pupils)));
+    }
+  }
+  return *pupils;
 }
 
 Result<TrackedFrame> Tracker::track(const VideoFrame& frame, const Eigen::VectorXd* phoneme_target) {
@@ -96,12 +131,17 @@ Result<TrackedFrame> Tracker::track(const VideoFrame& frame, const Eigen::Vector
   const bool has_face = out.landmarks.has_face();
   // The first frame with a face is taken as neutral: the user's identity and blendshapes.
   if (has_face && !solver_)
-    if (auto started = start_from_neutral(out.landmarks.points, frame.time_s); !started) return started.error();
+    if (auto started = start_from_neutral(frame, out.landmarks); !started) return started.error();
   // Without a face (or in audio mode) the speech alone moves the face; with neither the state is held.
   if (solver_ && (has_face || phoneme_target)) {
     auto solved = solver_->solve(has_face ? &out.landmarks.points : nullptr, phoneme_target, state_);
     if (!solved) return solved.error();
     state_ = std::move(*solved);
+    if (has_face && config_.eyes_from_pupils) {
+      auto pupils = apply_eyes(frame, out.landmarks);
+      if (!pupils) return pupils.error();
+      out.pupils = *pupils;
+    }
     out.used_phonemes = phoneme_target != nullptr;
   }
   if (solver_) {

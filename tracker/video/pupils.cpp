@@ -203,10 +203,19 @@ float eye_aspect_ratio(const Landmarks68& points, EyeSide side) {
 }
 
 float eye_blink(const Pupil& pupil, const Pupil& open, const PupilConfig& config) {
-  if (pupil.status == PupilStatus::closed || pupil.status == PupilStatus::no_iris) return 1.0f;
-  if (pupil.status != PupilStatus::found || open.status != PupilStatus::found || !(open.contrast > 0.0f)) return 0.0f;
+  if (pupil.status == PupilStatus::closed) return 1.0f;
+  const auto measurable = [](const Pupil& p) {
+    return p.status != PupilStatus::too_small && p.status != PupilStatus::outside_frame;
+  };
+  if (!measurable(pupil) || !measurable(open)) return 0.0f;
   const float span = open.aspect_ratio - config.closed_aspect_ratio;
   const float lids = span > 0.0f ? std::clamp((open.aspect_ratio - pupil.aspect_ratio) / span, 0.0f, 1.0f) : 0.0f;
+  // The iris and its white say "closed" only where the open eye showed them clearly: on small or
+  // low-contrast eyes (GRID's 20-pixel eyes, contrast 0.06-0.19) a glance down loses them too.
+  const bool iris_known = open.status == PupilStatus::found && open.confidence >= config.trusted_open_confidence &&
+                          open.contrast > 0.0f;
+  if (!iris_known) return lids;
+  if (pupil.status == PupilStatus::no_iris) return 1.0f;
   const float no_white = 1.0f - smoothstep(kClosedContrastShare, kOpenContrastShare, pupil.contrast / open.contrast);
   return std::max(lids, no_white);
 }

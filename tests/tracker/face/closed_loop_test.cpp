@@ -30,38 +30,28 @@
 #include "persona/tracker/synth.h"
 #include "persona/tracker/tracker.h"
 #include "persona/core/log.h"
+#include "support/reference_head_scene.h"
 #include "support/test_env.h"
 
 namespace persona::face {
 namespace {
 
+// The face model beside the rendered head (tests/support/reference_head_scene.h).
 struct Scene {
   FaceModel model;
-  std::shared_ptr<AvatarAsset> asset;
-  std::unique_ptr<Engine> engine;
-  AvatarId id = 0;
   std::string error;
 };
 
 Scene& scene() {
   static Scene s = [] {
     Scene x;
-    auto without = [&](std::string why) {
-      x.error = std::move(why);
-      return std::move(x);
-    };
     auto m = load_face_model(std::string(PERSONA_ASSETS_BUILD_DIR) + "/face_model.bin");
-    if (!m) return without(m.error().describe());
+    if (!m) {
+      x.error = m.error().describe();
+      return x;
+    }
     x.model = std::move(*m);
-    auto a = load_gltf(std::string(PERSONA_ASSETS_BUILD_DIR) + "/reference_head.glb");
-    if (!a) return without(a.error().describe());
-    x.asset = *a;
-    auto e = Engine::create();
-    if (!e) return without("no Vulkan device: " + e.error().describe());
-    x.engine = std::move(*e);
-    auto id = x.engine->add_avatar(x.asset);
-    if (!id) return without(id.error().describe());
-    x.id = *id;
+    x.error = test::reference_head_scene().error;
     return x;
   }();
   return s;
@@ -69,30 +59,19 @@ Scene& scene() {
 
 // A render of the head showing `b`, seen from (yaw, pitch), as a host frame; the camera it used.
 VideoFrame render(const Eigen::VectorXd& b, float yaw, float pitch, double time_s, PinholeCamera& camera) {
-  Scene& s = scene();
   std::array<float, kNumUnits> units{};
   for (std::size_t i = 0; i < kNumUnits; ++i) units[i] = float(b[Eigen::Index(i)]);
   const std::array<float, kNumArkit> arkit = units_to_arkit(units);
   std::map<std::string, float> weights;
   for (std::size_t i = 0; i < kNumArkit; ++i) weights[std::string(arkit_names()[i])] = arkit[i];
-  AvatarPose pose = AvatarPose::rest(*s.asset);
-  EXPECT_TRUE(set_weights_by_name(*s.asset, pose, weights).empty());
-  EXPECT_TRUE(s.engine->set_pose(s.id, pose).ok());
-  RenderView view;
-  view.width = 640;
-  view.height = 480;
-  view.yaw_deg = yaw;
-  view.pitch_deg = pitch;
-  view.clear_color = {0.45f, 0.5f, 0.55f, 1.0f};
-  auto image = s.engine->render_offscreen(s.id, view);
-  EXPECT_TRUE(image.ok()) << image.error().describe();
-  if (!image.ok()) return {};
-  EXPECT_EQ(s.engine->validation_counts().total(), 0u) << "Vulkan validation messages (see the log)";
+  AvatarPose pose;
+  const RenderedImage image = test::render_reference_head(pose, weights, yaw, pitch);
+  if (image.rgba8.empty()) return {};
   // The render's own intrinsics: a symmetric frustum, so the focal length is P[1][1] * h / 2.
-  camera.focal_px = std::abs(double(image->projection[1][1])) * 0.5 * double(image->height);
-  camera.cx = 0.5 * double(image->width);
-  camera.cy = 0.5 * double(image->height);
-  auto frame = frame_from_host({image->rgba8.data(), image->rgba8.size(), int(image->width), int(image->height), 0,
+  camera.focal_px = std::abs(double(image.projection[1][1])) * 0.5 * double(image.height);
+  camera.cx = 0.5 * double(image.width);
+  camera.cy = 0.5 * double(image.height);
+  auto frame = frame_from_host({image.rgba8.data(), image.rgba8.size(), int(image.width), int(image.height), 0,
                                 PixelFormat::rgba8}, time_s);
   EXPECT_TRUE(frame.ok());
   return frame.ok() ? std::move(*frame) : VideoFrame{};
@@ -365,6 +344,57 @@ TEST(Tracker, VeryDarkFramesHoldTheFaceOrSayThereIsNone) {
     }
     if (tracked->landmarks.has_face()) {
       EXPECT_GT(tracked->landmarks.confidence, 0.0f);
+    }
+  }
+}
+
+// The tracker's eyes come from the pupils: a gaze to the subject's left and a blink, neither of which the
+// 68 landmarks show (the eye-look units move only the eyeballs; dlib hardly closes its lid points).
+// Measured: eyeOut_L 0.51, eyeIn_R 0.45 (the other directions 0.00), eyeBlink 1.00 on both eyes; without
+// the pupils no gaze and eyeBlink 0.00. Bounds: the gaze reads the right way round on both eyes (out on the left
+// eye, in on the right) by more than 0.2 and the other direction stays under 0.1; the blink above 0.8,
+// and without the pupils under 0.2.
+TEST(Tracker, GazeAndBlinksFromThePupils) {
+  Scene& s = scene();
+  ASSERT_TRUE(s.error.empty()) << s.error;
+  ASSERT_TRUE(test::installed(PERSONA_DLIB_LANDMARK_MODEL, "libdlib-data"));
+  PinholeCamera camera;
+  const VideoFrame neutral = render(Eigen::VectorXd::Zero(46), 5, 0, 0.0, camera);
+  Eigen::VectorXd look = Eigen::VectorXd::Zero(46);
+  look[unit("eyeOut_L")] = look[unit("eyeIn_R")] = 0.6;
+  const VideoFrame looking = render(look, 5, 0, 0.04, camera);
+  Eigen::VectorXd shut = Eigen::VectorXd::Zero(46);
+  shut[unit("eyeBlink_L")] = shut[unit("eyeBlink_R")] = 1.0;
+  const VideoFrame blinking = render(shut, 5, 0, 0.08, camera);
+  for (bool pupils : {true, false}) {
+    auto detector = make_dlib_landmark_detector();
+    ASSERT_TRUE(detector.ok());
+    TrackerConfig config;
+    config.horizontal_fov_deg = 2.0 * std::atan(0.5 * neutral.width / camera.focal_px) * 180.0 / std::numbers::pi;
+    config.eyes_from_pupils = pupils;
+    auto tracker = Tracker::create(s.model, std::move(*detector), neutral.width, neutral.height, config);
+    ASSERT_TRUE(tracker.ok());
+    ASSERT_TRUE(tracker->track(neutral, nullptr).ok());
+    auto seen = tracker->track(looking, nullptr);
+    ASSERT_TRUE(seen.ok() && seen->face.has_value());
+    auto closed = tracker->track(blinking, nullptr);
+    ASSERT_TRUE(closed.ok() && closed->face.has_value());
+    const FaceState& g = *seen->face;
+    const FaceState& b = *closed->face;
+    std::printf("%s pupils: eyeOut_L %.2f eyeIn_L %.2f eyeIn_R %.2f eyeOut_R %.2f (shown 0.6 out L, in R); "
+                "eyeBlink %.2f %.2f (shown 1)\n", pupils ? "with" : "without", g.unit(Unit::eyeOut_L),
+                g.unit(Unit::eyeIn_L), g.unit(Unit::eyeIn_R), g.unit(Unit::eyeOut_R), b.unit(Unit::eyeBlink_L),
+                b.unit(Unit::eyeBlink_R));
+    if (pupils) {
+      EXPECT_TRUE(seen->pupils.has_value());
+      EXPECT_GT(g.unit(Unit::eyeOut_L), 0.2f);
+      EXPECT_GT(g.unit(Unit::eyeIn_R), 0.2f);
+      EXPECT_LT(g.unit(Unit::eyeIn_L), 0.1f);
+      EXPECT_LT(g.unit(Unit::eyeOut_R), 0.1f);
+      EXPECT_GT(std::min(b.unit(Unit::eyeBlink_L), b.unit(Unit::eyeBlink_R)), 0.8f);
+    } else {
+      EXPECT_FALSE(seen->pupils.has_value());
+      EXPECT_LT(std::max(b.unit(Unit::eyeBlink_L), b.unit(Unit::eyeBlink_R)), 0.2f);
     }
   }
 }

@@ -250,6 +250,7 @@ TEST(TrackIo, AudioShorterOrLongerThanTheVideo) {
   ASSERT_TRUE(detector.ok());
   face::TrackerConfig config;
   config.horizontal_fov_deg = 39.2;
+  config.eyes_from_pupils = false;  // the solve alone: the eyes are written after it
   auto tracker = face::Tracker::create(*model, std::move(*detector), (*source)->width(), (*source)->height(), config);
   ASSERT_TRUE(tracker.ok()) << tracker.error().describe();
   std::optional<face::FrameState> previous;

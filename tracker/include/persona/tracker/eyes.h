@@ -63,6 +63,9 @@ struct PupilConfig {
   // The iris-sclera contrast (Pupil::contrast) from which confidence starts, and where it is full.
   float closed_contrast = 0.15f;
   float open_contrast = 0.35f;
+  // eye_blink trusts the iris-sclera contrast as a cue only when the open eye's pupil was found at
+  // least this confidently; else the lids alone say how closed an eye is.
+  float trusted_open_confidence = 0.5f;
 };
 
 // The pupil (iris centre) of each eye of a frame's face. Errors (invalid_argument): a frame whose
@@ -77,8 +80,9 @@ Result<FramePupils> locate_pupils(const VideoFrame& frame, const FrameLandmarks&
 // is gone (none left below 30% of it: 1; 70% or more: 0). The second is there because a landmark
 // detector may not close its lid points on a closed eye (dlib on the reference head's renders:
 // tracker/video/README.md); being relative, it holds for faces whose sclera shows little contrast
-// at all. 1 for an eye found closed or without an iris; 0 when it could not be searched (too small,
-// outside the frame) or `open` was not measured.
+// at all. The contrast cue (and an eye without an iris: 1) counts only when the open eye's iris was
+// found with PupilConfig::trusted_open_confidence; else the aspect ratio alone. 1 for an eye found
+// closed; 0 when either could not be searched (too small, outside the frame).
 float eye_blink(const Pupil& pupil, const Pupil& open, const PupilConfig& config = {});
 
 }  // namespace persona

@@ -16,8 +16,10 @@
 #include "persona/core/error.h"
 #include "persona/core/face_state.h"
 #include "persona/tracker/animation.h"
+#include "persona/tracker/eyes.h"
 #include "persona/tracker/face.h"
 #include "persona/tracker/frame_solver.h"
+#include "persona/tracker/gaze.h"
 #include "persona/tracker/landmarks.h"
 #include "persona/tracker/phoneme_map.h"
 #include "persona/tracker/phones.h"
@@ -54,6 +56,12 @@ struct TrackerConfig {
   double horizontal_fov_deg = PinholeCamera::kDefaultHorizontalFovDeg;
   // A first face showing one of those expressions above this is not neutral (warned).
   double neutral_tolerance = 0.3;
+  // Video and joint modes: gaze and blinks from the pupils (eyes.h, gaze.h), which the 68 landmarks
+  // cannot give: the eight eye-look units are set from the pupils after each solve, each eyeBlink is
+  // the larger of the solve's and the pupils' (against the neutral frame's eyes).
+  bool eyes_from_pupils = true;
+  PupilConfig pupils;
+  GazeConfig gaze;
 };
 
 // How far the first face is from neutral: the largest of the expressions no identity can pass for (jaw
@@ -71,6 +79,7 @@ struct TrackedFrame {
   // without one (moved by the phoneme target where there is one).
   std::optional<FaceState> face;
   std::optional<FrameState> solved;  // the solver's state behind `face`
+  std::optional<FramePupils> pupils; // where the pupils were looked for (a face, eyes_from_pupils)
   bool used_phonemes = false;        // the phoneme term was part of this frame's solve
 };
 
@@ -99,7 +108,8 @@ class Tracker {
           const PinholeCamera& camera, const TrackerConfig& config)
       : model_(&model), detector_(std::move(detector)), width_(width), height_(height), camera_(camera),
         config_(config) {}
-  Result<void> start_from_neutral(const Landmarks68& points, double time_s);
+  Result<void> start_from_neutral(const VideoFrame& frame, const FrameLandmarks& landmarks);
+  Result<FramePupils> apply_eyes(const VideoFrame& frame, const FrameLandmarks& landmarks);
 
   const FaceModel* model_;
   std::unique_ptr<LandmarkDetector> detector_;
@@ -108,6 +118,8 @@ class Tracker {
   TrackerConfig config_;
   std::optional<FrameSolver> solver_;
   std::optional<NeutralCheck> neutral_check_;
+  std::optional<FramePupils> open_eyes_;  // the neutral frame's pupils: what an open eye looks like
+  std::optional<Gaze> gaze_;              // the last frame's
   FrameState state_;
   std::uint64_t frames_ = 0;
 };
