@@ -251,6 +251,14 @@ TEST(ClosedLoopJoint, AudioVideoAndJointOnAFliteUtterance) {
   EXPECT_LE(sum_joint, 0.8 * sum_video);
 }
 
+// A tracker with dlib's detector for frames rendered with `camera` (its field of view from the render's).
+Result<Tracker> tracker_for(const VideoFrame& frame, const PinholeCamera& camera, TrackerConfig config = {}) {
+  auto detector = make_dlib_landmark_detector();
+  if (!detector) return detector.error();
+  config.horizontal_fov_deg = 2.0 * std::atan(0.5 * frame.width / camera.focal_px) * 180.0 / std::numbers::pi;
+  return Tracker::create(scene().model, std::move(*detector), frame.width, frame.height, config);
+}
+
 // The first face is taken as neutral. A first face that shows an expression is fitted all the same
 // (the identity absorbs it), with a warning naming the unit the generic face needs most. Measured:
 // neutral render: largest coefficient lipsLowerDown 0.109; jaw open 0.7 with a smile of 0.5: jawOpen 0.393
@@ -263,13 +271,8 @@ TEST(Tracker, ANonNeutralFirstFaceIsFittedWithAWarning) {
   auto first_face = [&](const Eigen::VectorXd& b, int& warnings) -> std::optional<NeutralCheck> {
     PinholeCamera camera;
     const VideoFrame frame = render(b, 8, 3, 0.0, camera);
-    auto detector = make_dlib_landmark_detector();
-    EXPECT_TRUE(detector.ok());
-    if (!detector) return std::nullopt;
-    TrackerConfig config;
-    config.horizontal_fov_deg = 2.0 * std::atan(0.5 * frame.width / camera.focal_px) * 180.0 / std::numbers::pi;
-    auto tracker = Tracker::create(s.model, std::move(*detector), frame.width, frame.height, config);
-    EXPECT_TRUE(tracker.ok());
+    auto tracker = tracker_for(frame, camera);
+    EXPECT_TRUE(tracker.ok()) << tracker.error().describe();
     if (!tracker) return std::nullopt;
     warnings = 0;
     set_log_sink([&](LogLevel level, std::string_view msg) {
@@ -313,12 +316,8 @@ TEST(Tracker, VeryDarkFramesHoldTheFaceOrSayThereIsNone) {
   Eigen::VectorXd b = Eigen::VectorXd::Zero(46);
   b[unit("jawOpen")] = 0.5;
   const VideoFrame lit = render(b, 5, 0, 0.04, camera);
-  auto detector = make_dlib_landmark_detector();
-  ASSERT_TRUE(detector.ok());
-  TrackerConfig config;
-  config.horizontal_fov_deg = 2.0 * std::atan(0.5 * lit.width / camera.focal_px) * 180.0 / std::numbers::pi;
-  auto tracker = Tracker::create(s.model, std::move(*detector), lit.width, lit.height, config);
-  ASSERT_TRUE(tracker.ok());
+  auto tracker = tracker_for(lit, camera);
+  ASSERT_TRUE(tracker.ok()) << tracker.error().describe();
   ASSERT_TRUE(tracker->track(neutral, nullptr).ok());
   double lit_jaw = 0;
   int step = 2;
@@ -367,13 +366,10 @@ TEST(Tracker, GazeAndBlinksFromThePupils) {
   shut[unit("eyeBlink_L")] = shut[unit("eyeBlink_R")] = 1.0;
   const VideoFrame blinking = render(shut, 5, 0, 0.08, camera);
   for (bool pupils : {true, false}) {
-    auto detector = make_dlib_landmark_detector();
-    ASSERT_TRUE(detector.ok());
     TrackerConfig config;
-    config.horizontal_fov_deg = 2.0 * std::atan(0.5 * neutral.width / camera.focal_px) * 180.0 / std::numbers::pi;
     config.eyes_from_pupils = pupils;
-    auto tracker = Tracker::create(s.model, std::move(*detector), neutral.width, neutral.height, config);
-    ASSERT_TRUE(tracker.ok());
+    auto tracker = tracker_for(neutral, camera, config);
+    ASSERT_TRUE(tracker.ok()) << tracker.error().describe();
     ASSERT_TRUE(tracker->track(neutral, nullptr).ok());
     auto seen = tracker->track(looking, nullptr);
     ASSERT_TRUE(seen.ok() && seen->face.has_value());
