@@ -190,6 +190,11 @@ int run_track(const TrackOptions& o) {
   if (audio && mode != "video" && audio->duration() > last_time + 1.0 / fps)
     log::info("track: the audio runs {:.3f} s past the last frame ({:.3f} s); that part is not used",
               audio->duration() - last_time - 1.0 / fps, last_time);
+  if (mode != "audio" && with_face == 0)
+    return fail_with(Error{ErrorCode::invalid_data,
+                           "no face in any of the " + std::to_string(records.size()) +
+                               " frames (video and joint modes need one); nothing written",
+                           from_camera ? "camera " + std::to_string(o.camera) : o.video});
   if (renderer)
     if (auto closed = renderer->close(); !closed) return fail_with(closed.error());
   if (auto written = write_track(o.out, records, fps, mode); !written) return fail_with(written.error());

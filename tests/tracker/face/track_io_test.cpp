@@ -38,15 +38,25 @@ int run(const std::string& cmd) { return std::system(cmd.c_str()); }
 
 std::string quoted(const fs::path& p) { return "\"" + p.string() + "\""; }
 
-// Output of a command (stdout), or empty when it fails.
-std::string output_of(const std::string& cmd) {
+// A command's stdout and its wait status (-1 when it does not start).
+struct Ran {
+  int status = -1;
   std::string out;
+};
+Ran run_capturing(const std::string& cmd) {
+  Ran r;
   if (std::FILE* pipe = popen(cmd.c_str(), "r")) {
     char buf[4096];
-    while (std::size_t n = std::fread(buf, 1, sizeof buf, pipe)) out.append(buf, n);
-    if (pclose(pipe) != 0) out.clear();
+    while (std::size_t n = std::fread(buf, 1, sizeof buf, pipe)) r.out.append(buf, n);
+    r.status = pclose(pipe);
   }
-  return out;
+  return r;
+}
+
+// Output of a command (stdout), or empty when it fails.
+std::string output_of(const std::string& cmd) {
+  Ran r = run_capturing(cmd);
+  return r.status == 0 ? r.out : std::string();
 }
 
 // The renders (made once per test process) and the utterance: frame 0 neutral, then the jaw opening
@@ -145,6 +155,23 @@ TEST(TrackIo, VideoWithoutAudioIsVideoModeOrAnError) {
   const int status = run(cmd);
   ASSERT_TRUE(WIFEXITED(status));
   EXPECT_EQ(WEXITSTATUS(status), 1) << cmd;
+}
+
+// A video with no face in it (ffmpeg's test pattern): video mode has nothing to track, so the command
+// fails (exit 1) saying so, and writes no output; audio mode does not look for one.
+TEST(TrackIo, AVideoWithNoFaceIsAClearError) {
+  const test::TempDir tmp;
+  const fs::path pattern = tmp / "pattern.mp4";
+  ASSERT_EQ(run("ffmpeg -nostdin -hide_banner -loglevel error -y -f lavfi -i testsrc=size=320x240:rate=25:duration=1 "
+                "-c:v libx264 -pix_fmt yuv420p " + quoted(pattern)), 0);
+  const fs::path out = tmp / "t.json";
+  const std::string cmd = std::string("\"") + PERSONA_CLI + "\" track --video " + quoted(pattern) + " --out " +
+                          quoted(out) + " 2>&1";
+  const Ran ran = run_capturing(cmd);
+  ASSERT_TRUE(WIFEXITED(ran.status)) << cmd;
+  EXPECT_EQ(WEXITSTATUS(ran.status), 1) << ran.out;
+  EXPECT_NE(ran.out.find("no face in any of the 25 frames"), std::string::npos) << ran.out;
+  EXPECT_FALSE(fs::exists(out));
 }
 
 // CSV: the header names every column (pose, the 46 units by name, the 52 ARKit weights prefixed), one
