@@ -26,6 +26,7 @@
 #include "persona/tracker/phoneme_map.h"
 #include "persona/tracker/speech.h"
 #include "persona/tracker/synth.h"
+#include "persona/tracker/tracker.h"
 #include "persona/tracker/video.h"
 
 namespace persona::bench {
@@ -166,6 +167,23 @@ Eigen::VectorXd units_of(const FaceState& s) {
   return b;
 }
 
+// The perfect detector: it returns the landmarks it is handed for the frame (the true vertices
+// projected), with full confidence.
+class ExactLandmarks final : public LandmarkDetector {
+ public:
+  Result<FrameLandmarks> process(const VideoFrame& frame) override {
+    FrameLandmarks out;
+    out.time_s = frame.time_s;
+    out.mode = LandmarkMode::tracked;
+    out.points = next;
+    out.box = landmark_bounds(next);
+    out.confidence = 1.0f;
+    return out;
+  }
+  void reset() override {}
+  Landmarks68 next{};
+};
+
 struct Truth {
   std::vector<FaceState> frames;
   std::vector<float> yaw, pitch;
@@ -212,7 +230,18 @@ Result<ClosedLoopResult> run_closed_loop(const ClosedLoopConfig& config) {
       truth.pitch.push_back(float(config.max_pitch_deg * e * std::sin(kTwoPi * s.time_s / 3.0)));
     }
 
-    // Render every frame of the avatar with the true identity and find its landmarks.
+    // The audio path from the speech: what the phoneme term says at each frame's time.
+    SpeechEngine speech_engine = require(SpeechEngine::create());
+    const AudioClip clip = require(convert_audio(speech.samples, speech.sample_rate, 1));
+    const Alignment aligned = require(speech_engine.align_transcript(clip, config.text));
+    const animation::Coarticulator coart = require(animation::Coarticulator::create(aligned));
+    std::vector<Eigen::VectorXd> heard;
+    for (const FaceState& s : truth.frames)
+      heard.push_back(animation::phoneme_target(map, coart.weights(s.time_s)).head(Eigen::Index(kNumUnits)));
+
+    // Render every frame of the avatar with the true identity; video and joint modes track them as
+    // `persona track` does (face::Tracker: identity fit on the first frame, transfer, the per-frame
+    // solve, the eyes from the pupils), each with its own detector.
     auto avatar = std::make_shared<AvatarAsset>(*head);
     auto& skin = avatar->meshes[0].primitives[0].positions;
     if (skin.size() != model.vertex_count()) fail(ErrorCode::invalid_data, "the reference head and its face model differ");
@@ -221,11 +250,18 @@ Result<ClosedLoopResult> run_closed_loop(const ClosedLoopConfig& config) {
     auto engine = require(Engine::create());
     const AvatarId id = require(engine->add_avatar(avatar));
     const ArkitBinding binding = bind_arkit(*avatar);
-    std::unique_ptr<LandmarkDetector> detector;
-    if (!config.exact_landmarks) detector = require(make_dlib_landmark_detector());
-    std::vector<std::optional<Landmarks68>> landmarks;
+    const double landmark_error = config.landmark_error > 0 ? config.landmark_error
+                                  : config.exact_landmarks    ? kExactLandmarkError
+                                                              : face::kDlibLandmarkError;
+    struct ModeTrack {
+      std::optional<face::Tracker> tracker;
+      ExactLandmarks* exact = nullptr;           // the tracker's detector with --exact-landmarks
+      std::vector<Eigen::VectorXd> coefficients;  // per frame (held where there is no face)
+    };
+    ModeTrack video, joint;
     std::optional<face::PinholeCamera> camera;
-    Progress progress("closed loop: rendering and landmarks", truth.frames.size(), 2.0);
+    int with_face = 0;
+    Progress progress("closed loop: rendering and tracking", truth.frames.size(), 2.0);
     for (std::size_t i = 0; i < truth.frames.size(); ++i) {
       const FaceState& s = truth.frames[i];
       apply_arkit_weights(binding, s.arkit(), *engine->pose(id));
@@ -236,17 +272,29 @@ Result<ClosedLoopResult> run_closed_loop(const ClosedLoopConfig& config) {
       view.pitch_deg = truth.pitch[i];
       view.clear_color = {0.45f, 0.5f, 0.55f, 1.0f};
       const RenderedImage image = require(engine->render_offscreen(id, view));
+      const VideoFrame frame = require(frame_from_host(
+          {image.rgba8.data(), image.rgba8.size(), int(image.width), int(image.height), 0, PixelFormat::rgba8}, s.time_s));
       if (!camera) {
         // The render's own intrinsics (a symmetric frustum): the tracker is told the true camera.
         camera = face::PinholeCamera{0.5 * image.projection[0][0] * image.width, 0.5 * image.width, 0.5 * image.height};
+        face::TrackerConfig tc;
+        tc.solver.phoneme_weight = config.phoneme_weight;
+        tc.solver.smooth_weight = config.smooth_weight;
+        tc.set_landmark_error(landmark_error);
+        tc.horizontal_fov_deg = 2.0 * std::atan(0.5 * image.width / camera->focal_px) * 180.0 / std::numbers::pi;
+        for (ModeTrack* m : {&video, &joint}) {
+          std::unique_ptr<LandmarkDetector> detector;
+          if (config.exact_landmarks) {
+            auto exact = std::make_unique<ExactLandmarks>();
+            m->exact = exact.get();
+            detector = std::move(exact);
+          } else {
+            detector = require(make_dlib_landmark_detector());
+          }
+          m->tracker.emplace(require(face::Tracker::create(model, std::move(detector), frame.width, frame.height, tc)));
+        }
       }
-      if (!config.exact_landmarks) {
-        const VideoFrame frame = require(frame_from_host(
-            {image.rgba8.data(), image.rgba8.size(), int(image.width), int(image.height), 0, PixelFormat::rgba8},
-            s.time_s));
-        const FrameLandmarks found = require(detector->process(frame));
-        landmarks.push_back(found.has_face() ? std::optional<Landmarks68>(found.points) : std::nullopt);
-      } else {
+      if (config.exact_landmarks) {
         // A perfect detector: the true landmark vertices (jaw line for this view) projected with the
         // render's own camera, in the tracker's camera frame (x right, y down, z forward).
         face::RigidPose pose;
@@ -258,36 +306,35 @@ Result<ClosedLoopResult> run_closed_loop(const ClosedLoopConfig& config) {
         pose.rotation = flip * pose.rotation;
         pose.translation = flip * pose.translation;
         const Eigen::VectorXf shape = true_neutral + model.units * units_of(s).cast<float>();
-        landmarks.push_back(
-            face::project_vertices(shape, face::landmark_vertices_for_pose(model, shape, pose, *camera), pose, *camera));
+        const Landmarks68 points =
+            face::project_vertices(shape, face::landmark_vertices_for_pose(model, shape, pose, *camera), pose, *camera);
+        video.exact->next = joint.exact->next = points;
+      }
+      for (ModeTrack* m : {&video, &joint}) {
+        const face::TrackedFrame tracked = require(m->tracker->track(frame, m == &joint ? &heard[i] : nullptr));
+        if (m == &video && tracked.landmarks.has_face()) ++with_face;
+        if (!tracked.solved) fail(ErrorCode::invalid_data, "no face in the first (neutral) frame");
+        m->coefficients.push_back(tracked.solved->coefficients);
       }
       progress.step(i + 1);
     }
     ClosedLoopResult result;
     result.frames = int(truth.frames.size());
-    result.frames_with_face = int(std::count_if(landmarks.begin(), landmarks.end(), [](const auto& l) { return l.has_value(); }));
-    if (!landmarks.front()) fail(ErrorCode::invalid_data, "no face in the first (neutral) frame");
+    result.frames_with_face = with_face;
+    result.landmark_error = landmark_error;
 
-    // The user's face from the first frame, the audio path from the speech.
-    const double landmark_error = config.landmark_error > 0 ? config.landmark_error
-                                  : config.exact_landmarks    ? kExactLandmarkError
-                                                              : face::kDlibLandmarkError;
-    face::IdentityFitConfig fit_config;
-    fit_config.landmark_error = landmark_error;
-    const face::IdentityFit fit = require(face::fit_identity(model, *landmarks.front(), *camera, fit_config));
-    const face::DeformationTransfer transfer = require(face::DeformationTransfer::create(model, fit.neutral));
-    face::UserFace user{fit.neutral, require(transfer.transfer_units())};
-    face::FrameSolverConfig solver_config;
-    solver_config.phoneme_weight = config.phoneme_weight;
-    solver_config.smooth_weight = config.smooth_weight;
-    solver_config.landmark_error = landmark_error;
-    const face::FrameSolver solver = require(face::FrameSolver::create(model, user, *camera, solver_config));
-    SpeechEngine speech_engine = require(SpeechEngine::create());
-    const AudioClip clip = require(convert_audio(speech.samples, speech.sample_rate, 1));
-    const Alignment aligned = require(speech_engine.align_transcript(clip, config.text));
-    const animation::Coarticulator coart = require(animation::Coarticulator::create(aligned));
+    // The user's face, fitted on the first frame (the same for both trackers).
+    const face::FrameSolver& solver = *video.tracker->solver();
+    const face::UserFace& user = solver.face();
+    // Audio mode: the user's face moved by the phoneme term alone (the solve without landmarks).
+    std::vector<Eigen::VectorXd> audio;
+    face::FrameState state = solver.start_state(face::RigidPose{});
+    for (const Eigen::VectorXd& target : heard) {
+      state = require(solver.solve(nullptr, &target, state));
+      audio.push_back(state.coefficients);
+    }
 
-    // Each mode tracks every frame; shapes are compared on the face region in the model frame.
+    // Shapes are compared on the face region in the model frame.
     const Eigen::MatrixXd true_basis = rows_at(model.units, face.vertices);
     const Eigen::VectorXd true_rest = rows_at(true_neutral, face.vertices);
     const Eigen::MatrixXd user_basis = rows_at(user.units, face.vertices);
@@ -295,13 +342,8 @@ Result<ClosedLoopResult> run_closed_loop(const ClosedLoopConfig& config) {
     ErrorSum identity;
     identity.add(user_rest, true_rest, face);
     result.identity_mm = identity.mean(kRegions);
-    result.landmark_error = landmark_error;
-    // What every mode is compared with and what the audio path says, once per frame.
-    std::vector<Eigen::VectorXd> real, heard;
-    for (const FaceState& s : truth.frames) {
-      real.push_back(true_rest + true_basis * units_of(s));
-      heard.push_back(animation::phoneme_target(map, coart.weights(s.time_s)).head(Eigen::Index(kNumUnits)));
-    }
+    std::vector<Eigen::VectorXd> real;
+    for (const FaceState& s : truth.frames) real.push_back(true_rest + true_basis * units_of(s));
     // The mean length (mm) of the second difference of a sequence of face shapes, over its vertices.
     auto jitter_of = [&](const std::vector<Eigen::VectorXd>& shapes) {
       double sum = 0;
@@ -312,22 +354,20 @@ Result<ClosedLoopResult> run_closed_loop(const ClosedLoopConfig& config) {
       }
       return n ? sum / double(n) : 0.0;
     };
-    enum Mode { kAudio, kVideo, kJoint };
-    for (Mode mode : {kAudio, kVideo, kJoint}) {
+    auto errors_of = [&](const std::vector<Eigen::VectorXd>& coefficients, std::vector<Eigen::VectorXd>* shapes) {
       ErrorSum err;
-      face::FrameState state = solver.start_state(fit.pose);
-      std::vector<Eigen::VectorXd> video_track;  // kept for its jitter only
-      for (std::size_t i = 0; i < truth.frames.size(); ++i) {
-        const Landmarks68* seen = (mode != kAudio && landmarks[i]) ? &*landmarks[i] : nullptr;
-        const Eigen::VectorXd* target = mode != kVideo ? &heard[i] : nullptr;
-        if (seen || target) state = require(solver.solve(seen, target, state));
-        const Eigen::VectorXd shape = user_rest + user_basis * state.coefficients;
+      for (std::size_t i = 0; i < coefficients.size(); ++i) {
+        const Eigen::VectorXd shape = user_rest + user_basis * coefficients[i];
         err.add(shape, real[i], face);
-        if (mode == kVideo) video_track.push_back(shape);
+        if (shapes) shapes->push_back(shape);
       }
-      (mode == kAudio ? result.audio : mode == kVideo ? result.video : result.joint) = err.errors();
-      if (mode == kVideo) result.jitter_mm = jitter_of(video_track);
-    }
+      return err.errors();
+    };
+    std::vector<Eigen::VectorXd> video_track;  // kept for its jitter only
+    result.audio = errors_of(audio, nullptr);
+    result.video = errors_of(video.coefficients, &video_track);
+    result.joint = errors_of(joint.coefficients, nullptr);
+    result.jitter_mm = jitter_of(video_track);
     result.truth_jitter_mm = jitter_of(real);
     result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return result;

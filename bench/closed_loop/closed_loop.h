@@ -4,7 +4,8 @@
 // its exact phones, each phone's mouth opening scaled by 0.6-1.4 as a speaker's stress does, plus
 // brow, blink, gaze and smile motion of their own and head rotation), is rendered by the engine and
 // tracked back from its frames (the real dlib model) and its synthesised speech in the audio, video
-// and joint modes. Errors are per-vertex distances in millimetres between the tracked and the true
+// and joint modes, video and joint as `persona track` tracks (face::Tracker, eyes from the pupils
+// included); audio mode is the user's face moved by the phoneme term alone. Errors are per-vertex distances in millimetres between the tracked and the true
 // skin in the model frame (pose removed), over the face region and per region.
 #include <cstdint>
 #include <string>

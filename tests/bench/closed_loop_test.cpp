@@ -53,7 +53,7 @@ TEST_F(ClosedLoop, WithAPerfectDetectorJointBeatsVideoBeatsAudio) {
   ASSERT_EQ(r.frames, 60);
   EXPECT_EQ(r.frames_with_face, 60);
   // Landmark error kExactLandmarkError. Measured: identity 1.11 mm; face audio 1.415, video 1.018, joint
-  // 0.931 mm; mouth joint 0.932 vs video 1.090. The paper's order holds; bounds 8-10% above each figure.
+  // 0.931 mm; mouth joint 0.929 vs video 1.080. The paper's order holds; bounds 8-10% above each figure.
   EXPECT_LE(r.identity_mm, 1.2);
   EXPECT_LE(r.audio.face, 1.52);
   EXPECT_LE(r.video.face, 1.12);
@@ -67,11 +67,11 @@ TEST_F(ClosedLoop, WithDlibEveryFrameIsTrackedAndJointBeatsVideo) {
   const ClosedLoopResult r = run(false);
   ASSERT_EQ(r.frames, 60);
   EXPECT_EQ(r.frames_with_face, 60);
-  // Landmark error face::kDlibLandmarkError. Measured: identity 1.66 mm; face audio 1.900, video 4.132,
-  // joint 3.098 mm (0.75 x video); mouth video 5.173, joint 3.952 mm (0.76 x). dlib's landmarks on the
+  // Landmark error face::kDlibLandmarkError. Measured: identity 1.66 mm; face audio 1.900, video 4.119,
+  // joint 3.088 mm (0.75 x video); mouth video 5.126, joint 3.926 mm (0.77 x). dlib's landmarks on the
   // rendered head (3-6% of the eye distance off, tests/assets) make video-only worse than audio-only
   // here; the fusion must improve on video by the goal (joint <= 0.8 x video). Its mouth goal
-  // (0.7 x) is not met; the bound guards the measured 0.76. Bounds 10% above each figure.
+  // (0.7 x) is not met; the bound guards the measured 0.77. Bounds 10% above each figure.
   EXPECT_LE(r.identity_mm, 1.83);
   EXPECT_LE(r.audio.face, 2.09);
   EXPECT_LE(r.video.face, 4.55);
