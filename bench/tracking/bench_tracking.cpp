@@ -1,7 +1,8 @@
 // bench_tracking: medians of the video path's steps at 640x480 on renders of the reference head (a
 // talking, turning head): the landmark detector per tracked frame, dlib's shape predictor alone from
 // the same boxes and the packed one the detector uses (the floor of the landmark step), the per-frame solve in video and joint
-// mode, the identity fit and the deformation transfer of the 46 units. One thread. Results:
+// mode, the pupils, the whole tracker per frame, the identity fit and the deformation transfer of the 46
+// units. One thread. Results:
 // docs/perf.md.
 //
 //   bench_tracking [--frames N]      (VK_ICD_FILENAMES selects the driver for the renders)
@@ -27,7 +28,9 @@
 #include "persona/engine/retarget.h"
 #include "persona/tracker/face.h"
 #include "persona/tracker/frame_solver.h"
+#include "persona/tracker/eyes.h"
 #include "persona/tracker/landmarks.h"
+#include "persona/tracker/tracker.h"
 #include "packed_shape_predictor.h"
 
 namespace {
@@ -164,6 +167,31 @@ int main(int argc, char** argv) {
     }
   }
 
+  // The pupils alone, and the whole tracker per frame (face::Tracker in joint mode: landmarks, the
+  // solve, the eyes from the pupils), as `persona track` runs it; the first frame (the identity fit) apart.
+  std::vector<double> pupil_ms, tracker_ms;
+  for (std::size_t i = 0; i < video.size(); ++i) {
+    const auto t0 = Clock::now();
+    auto r = locate_pupils(video[i], found[i]);
+    pupil_ms.push_back(ms_since(t0));
+    if (!r) return fail(r.error());
+  }
+  {
+    auto d = make_dlib_landmark_detector();
+    if (!d) return fail(d.error());
+    face::TrackerConfig tc;
+    tc.horizontal_fov_deg = 2.0 * std::atan(0.5 * video.front().width / camera.focal_px) * 180.0 / 3.14159265358979;
+    auto tracker = face::Tracker::create(*model, std::move(*d), video.front().width, video.front().height, tc);
+    if (!tracker) return fail(tracker.error());
+    for (std::size_t i = 0; i < video.size(); ++i) {
+      const auto t0 = Clock::now();
+      auto r = tracker->track(video[i], &target);
+      const double ms = ms_since(t0);
+      if (!r) return fail(r.error());
+      if (i > 0 && r->landmarks.mode == LandmarkMode::tracked) tracker_ms.push_back(ms);
+    }
+  }
+
   std::printf("device: %s; %d frames at 640x480 (%zu tracked)\n", (*engine)->device_name().c_str(), frames,
               landmark_ms.size());
   std::printf("| step | median ms |\n|---|---|\n");
@@ -173,6 +201,8 @@ int main(int argc, char** argv) {
   std::printf("| per-frame solve, video | %.2f |\n", median(video_ms));
   std::printf("| per-frame solve, joint | %.2f |\n", median(joint_ms));
   std::printf("| landmarks + joint solve | %.2f |\n", median(landmark_ms) + median(joint_ms));
+  std::printf("| pupils (locate_pupils) | %.2f |\n", median(pupil_ms));
+  std::printf("| whole tracker per frame, joint (face::Tracker: landmarks, solve, eyes) | %.2f |\n", median(tracker_ms));
   std::printf("| identity fit | %.1f |\n", median(fit_ms));
   std::printf("| deformation transfer, 46 units | %.0f |\n", median(transfer_ms));
   return 0;
