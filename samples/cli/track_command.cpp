@@ -7,9 +7,11 @@
 // at the first frame with a face and are held through frames without one.
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <filesystem>
 #include <optional>
+#include <vector>
 
 #include "command.h"
 #include "render_support.h"
@@ -42,6 +44,7 @@ struct TrackOptions {
   double landmark_error = face::kDlibLandmarkError;
   std::string face_model = std::string(PERSONA_ASSETS_BUILD_DIR) + "/face_model.bin";
   double fov_deg = face::PinholeCamera::kDefaultHorizontalFovDeg;
+  std::vector<double> neutral_at;  // seconds of the frames to fit the face on (empty: the first face)
 };
 
 int fail_with(const Error& e) {
@@ -105,6 +108,33 @@ Result<std::optional<AudioClip>> load_speech(const TrackOptions& o, bool from_fo
   return own.error();
 }
 
+// The frames of the video (or folder) nearest to `times`, read from a source of their own.
+Result<std::vector<VideoFrame>> frames_at(const TrackOptions& o, bool from_folder, std::vector<double> times) {
+  auto source = from_folder ? open_image_sequence(o.video, o.fps) : open_video_file(o.video);
+  if (!source) return source.error();
+  std::sort(times.begin(), times.end());
+  std::vector<VideoFrame> out;
+  std::optional<VideoFrame> previous;
+  std::size_t next_time = 0;
+  while (next_time < times.size()) {
+    auto next = (*source)->next();
+    if (!next) return next.error();
+    if (!next->has_value()) break;
+    VideoFrame& frame = **next;
+    // The first frame at or past the time, or the one before it if that is nearer.
+    while (next_time < times.size() && frame.time_s >= times[next_time]) {
+      const bool before_is_nearer = previous && times[next_time] - previous->time_s < frame.time_s - times[next_time];
+      out.push_back(before_is_nearer ? *previous : frame);
+      ++next_time;
+    }
+    previous = std::move(frame);
+  }
+  if (next_time < times.size())
+    return Error{ErrorCode::invalid_argument,
+                 "--neutral-at " + std::to_string(times[next_time]) + " s is past the video's end", o.video};
+  return out;
+}
+
 int run_track(const TrackOptions& o) {
   if (!is_track_output(o.out)) return fail_with(Error{ErrorCode::invalid_argument, "--out must end in .json or .csv", o.out});
   std::error_code ec;
@@ -147,6 +177,12 @@ int run_track(const TrackOptions& o) {
   config.horizontal_fov_deg = o.fov_deg;
   auto tracker = face::Tracker::create(*model, std::move(detector), (*source)->width(), (*source)->height(), config);
   if (!tracker) return fail_with(tracker.error());
+  if (!o.neutral_at.empty()) {
+    if (mode == "audio") return fail_with(Error{ErrorCode::invalid_argument, "--neutral-at needs landmarks (not --mode audio)", "track"});
+    auto neutral = frames_at(o, from_folder, o.neutral_at);
+    if (!neutral) return fail_with(neutral.error());
+    if (auto fitted = tracker->fit_neutral(*neutral); !fitted) return fail_with(fitted.error());
+  }
 
   std::optional<TemporaryWav> wav;
   std::optional<TrackRenderer> renderer;
@@ -238,6 +274,11 @@ PERSONA_COMMAND(
       sub.add_option("--fov", o->fov_deg, "the camera's horizontal field of view, degrees")
           ->check(CLI::Range(10.0, 150.0))
           ->capture_default_str();
+      sub.add_option("--neutral-at", o->neutral_at,
+                     "times (s) of neutral frames to fit the face on, e.g. 0.5,2.0 (default: the first face)")
+          ->delimiter(',')
+          ->check(CLI::NonNegativeNumber)
+          ->excludes(camera);
       sub.add_option("--face-model", o->face_model, "face model (face_model.bin)")->capture_default_str();
       return [o] { return run_track(*o); };
     });

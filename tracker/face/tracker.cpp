@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <utility>
+#include <vector>
 
 #include "persona/core/blendshapes.h"
 #include "persona/core/log.h"
@@ -40,37 +41,38 @@ Result<Tracker> Tracker::create(const FaceModel& model, std::unique_ptr<Landmark
   return tracker;
 }
 
-Result<void> Tracker::start_from_neutral(const VideoFrame& frame, const FrameLandmarks& landmarks) {
-  const Landmarks68& points = landmarks.points;
-  const double time_s = frame.time_s;
-  auto fit = fit_identity(*model_, points, camera_, config_.identity);
+Result<void> Tracker::start_from_neutral(std::span<const VideoFrame> frames, std::span<const FrameLandmarks> landmarks) {
+  std::vector<Landmarks68> points;
+  for (const FrameLandmarks& l : landmarks) points.push_back(l.points);
+  auto fit = fit_identity(*model_, std::span<const Landmarks68>(points), camera_, config_.identity);
   if (!fit) return fit.error();
   // A face that is not neutral is fitted all the same (its expression goes into the identity, and every
   // later frame is read relative to it), so the user is told. The fitted identity cannot say it (it has
   // absorbed the expression); the generic face's expression on the same landmarks does.
-  {
-    auto generic = FrameSolver::create(*model_, UserFace{model_->neutral, model_->units}, camera_, config_.solver);
-    if (!generic) return generic.error();
-    auto shown = generic->solve(&points, nullptr, generic->start_state(fit->pose));
+  auto generic = FrameSolver::create(*model_, UserFace{model_->neutral, model_->units}, camera_, config_.solver);
+  if (!generic) return generic.error();
+  NeutralCheck check;
+  for (std::size_t i = 0; i < frames.size(); ++i) {
+    auto shown = generic->solve(&points[i], nullptr, generic->start_state(fit->poses[i]));
     if (!shown) return shown.error();
     // Only units an identity cannot pass for: a narrow or full mouth reads as pucker or funnel on the
     // generic face, a high brow as raised (GRID's speakers show pucker 0.34-0.38 on their neutral first
     // frames), but no face is born with its jaw open, smiling or with its eyes shut.
-    NeutralCheck check;
     for (Unit u : {Unit::jawOpen, Unit::mouthSmile_L, Unit::mouthSmile_R, Unit::eyeBlink_L, Unit::eyeBlink_R}) {
       const double b = shown->coefficients[Eigen::Index(u)];
       if (b > check.largest) {
         check.largest = b;
         check.unit = std::string(name(u));
+        check.time_s = frames[i].time_s;
       }
     }
-    check.neutral = check.largest <= config_.neutral_tolerance;
-    if (!check.neutral)
-      log::warn("track: the face at {:.3f} s, taken as neutral for the identity fit, shows {} {:.2f}: later "
-                "frames are read relative to it (start the video on a neutral face)",
-                time_s, check.unit, check.largest);
-    neutral_check_ = check;
   }
+  check.neutral = check.largest <= config_.neutral_tolerance;
+  if (!check.neutral)
+    log::warn("track: the face at {:.3f} s, taken as neutral for the identity fit, shows {} {:.2f}: later "
+              "frames are read relative to it (start the video on a neutral face, or name neutral frames)",
+              check.time_s, check.unit, check.largest);
+  neutral_check_ = check;
   auto transfer = DeformationTransfer::create(*model_, fit->neutral);
   if (!transfer) return transfer.error();
   auto units = transfer->transfer_units();
@@ -80,12 +82,32 @@ Result<void> Tracker::start_from_neutral(const VideoFrame& frame, const FrameLan
   solver_.emplace(std::move(*solver));
   state_ = solver_->start_state(fit->pose);
   if (config_.eyes_from_pupils) {
-    auto open = locate_pupils(frame, landmarks, config_.pupils);
+    auto open = locate_pupils(frames.front(), landmarks.front(), config_.pupils);
     if (!open) return open.error();
     open_eyes_ = *open;
   }
-  log::info("track: identity fitted at {:.3f} s ({:.2f} px rms)", time_s, fit->rms_px);
+  log::info("track: identity fitted on {} frame(s) from {:.3f} s ({:.2f} px rms)", frames.size(),
+            frames.front().time_s, fit->rms_px);
   return {};
+}
+
+Result<void> Tracker::fit_neutral(std::span<const VideoFrame> frames) {
+  if (!detector_) return Error{ErrorCode::invalid_argument, "audio mode fits no face", "Tracker"};
+  if (solver_) return Error{ErrorCode::invalid_argument, "the face is already fitted", "Tracker"};
+  if (frames.empty()) return Error{ErrorCode::invalid_argument, "no neutral frames", "Tracker"};
+  std::vector<FrameLandmarks> found;
+  for (const VideoFrame& f : frames) {
+    if (f.width != width_ || f.height != height_)
+      return Error{ErrorCode::invalid_argument, "a neutral frame of another size than the track's", "Tracker"};
+    auto landmarks = detector_->process(f);
+    if (!landmarks) return landmarks.error();
+    if (!landmarks->has_face())
+      return Error{ErrorCode::invalid_data, "no face in the neutral frame at " + std::to_string(f.time_s) + " s",
+                   "Tracker"};
+    found.push_back(std::move(*landmarks));
+  }
+  detector_->reset();  // the track acquires its own first frame
+  return start_from_neutral(frames, found);
 }
 
 // The eye-look units move only the eyeballs, which are not in the face model, so the solve cannot see
@@ -131,7 +153,10 @@ Result<TrackedFrame> Tracker::track(const VideoFrame& frame, const Eigen::Vector
   const bool has_face = out.landmarks.has_face();
   // The first frame with a face is taken as neutral: the user's identity and blendshapes.
   if (has_face && !solver_)
-    if (auto started = start_from_neutral(frame, out.landmarks); !started) return started.error();
+    if (auto started = start_from_neutral(std::span<const VideoFrame>(&frame, 1),
+                                          std::span<const FrameLandmarks>(&out.landmarks, 1));
+        !started)
+      return started.error();
   // Without a face (or in audio mode) the speech alone moves the face; with neither the state is held.
   if (solver_ && (has_face || phoneme_target)) {
     auto solved = solver_->solve(has_face ? &out.landmarks.points : nullptr, phoneme_target, state_);

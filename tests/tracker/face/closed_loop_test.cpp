@@ -6,6 +6,7 @@
 // the face region, against the error of showing no expression at all. The dlib model and a Vulkan
 // device are required: their absence fails.
 #include <gtest/gtest.h>
+#include <sys/wait.h>
 
 #include <algorithm>
 #include <cstdlib>
@@ -301,6 +302,52 @@ TEST(Tracker, ANonNeutralFirstFaceIsFittedWithAWarning) {
   EXPECT_EQ(warnings, 1);
 }
 
+// A video that starts on an expression: taken as neutral, the first frame's open jaw goes into the
+// identity and later frames are read relative to it; named neutral frames (fit_neutral, here a neutral
+// frame further on and a turned one) give the expression back. Measured: the first frame as neutral
+// warns (jawOpen 0.48) and reads the later open jaw as 0.13; the named frames pass the check (0.09) and
+// read it as 0.39 (dlib reads the rendered jaw at about 0.7 of its value). Bounds: the
+// default warns and the named fit does not; the named fit reads the jaw at least 0.15 higher.
+TEST(Tracker, NamedNeutralFramesBeatAnExpressiveStart) {
+  Scene& s = scene();
+  ASSERT_TRUE(s.error.empty()) << s.error;
+  ASSERT_TRUE(test::installed(PERSONA_DLIB_LANDMARK_MODEL, "libdlib-data"));
+  PinholeCamera camera;
+  Eigen::VectorXd open = Eigen::VectorXd::Zero(46);
+  open[unit("jawOpen")] = 0.6;
+  const VideoFrame first = render(open, 4, 0, 0.0, camera);
+  const std::array<VideoFrame, 2> neutral = {render(Eigen::VectorXd::Zero(46), 4, 0, 1.0, camera),
+                                             render(Eigen::VectorXd::Zero(46), -12, 5, 1.5, camera)};
+  const VideoFrame later = render(open, 6, 2, 2.0, camera);
+  double jaw[2] = {0, 0};
+  for (int named = 0; named < 2; ++named) {
+    auto tracker = tracker_for(first, camera);
+    ASSERT_TRUE(tracker.ok()) << tracker.error().describe();
+    if (named) {
+      auto fitted = tracker->fit_neutral(neutral);
+      ASSERT_TRUE(fitted.ok()) << fitted.error().describe();
+    }
+    ASSERT_TRUE(tracker->track(first, nullptr).ok());
+    auto tracked = tracker->track(later, nullptr);
+    ASSERT_TRUE(tracked.ok() && tracked->face.has_value());
+    jaw[named] = tracked->face->unit(Unit::jawOpen);
+    ASSERT_TRUE(tracker->neutral_check().has_value());
+    EXPECT_EQ(tracker->neutral_check()->neutral, named == 1);
+    std::printf("%s: neutral check %s %.2f; jawOpen %.2f on the open frame (shown 0.6)\n",
+                named ? "named neutral frames" : "first frame as neutral", tracker->neutral_check()->unit.c_str(),
+                tracker->neutral_check()->largest, jaw[named]);
+  }
+  EXPECT_GT(jaw[1], jaw[0] + 0.15);
+  auto audio_only = Tracker::create(s.model, nullptr, first.width, first.height);
+  ASSERT_TRUE(audio_only.ok());
+  EXPECT_EQ(audio_only->fit_neutral(neutral).error().code, ErrorCode::invalid_argument);
+  auto dark = tracker_for(first, camera);
+  ASSERT_TRUE(dark.ok());
+  VideoFrame black = neutral[0];
+  std::fill(black.rgb.begin(), black.rgb.end(), std::uint8_t(0));
+  EXPECT_EQ(dark->fit_neutral(std::span<const VideoFrame>(&black, 1)).error().code, ErrorCode::invalid_data);
+}
+
 // Very dark frames (a light switched off, a lens covered): the tracker says whether it still finds the
 // face, and a frame without one holds the last state rather than failing. A neutral lit frame starts the
 // track; then a frame with the jaw open (0.5) at full brightness, 1/8, 1/32 of it and black. Measured:
@@ -450,6 +497,19 @@ TEST(TrackCli, TracksAFolderOfRenders) {
   }
   EXPECT_LT(solved[0], 0.05);
   EXPECT_GT(solved[frames - 1], solved[3] + 0.15);
+
+  // Named neutral frames (the first two, at 0 and 0.04 s) give the same kind of track; one past the
+  // last frame is a usage error naming it.
+  const std::string named = (dir / "named.json").string();
+  ASSERT_EQ(std::system((cmd.substr(0, cmd.rfind("--out")) + "--neutral-at 0,0.04 --out \"" + named + "\"").c_str()), 0);
+  std::ifstream named_in(named);
+  const auto nj = nlohmann::json::parse(named_in);
+  ASSERT_EQ(nj.at("frames").size(), std::size_t(frames));
+  EXPECT_GT(nj["frames"][std::size_t(frames - 1)]["coefficients"][std::size_t(unit("jawOpen"))].get<double>(),
+            solved[3] + 0.15);
+  const int past = std::system((cmd.substr(0, cmd.rfind("--out")) + "--neutral-at 5 --out \"" + named + "\"").c_str());
+  ASSERT_TRUE(WIFEXITED(past));
+  EXPECT_EQ(WEXITSTATUS(past), 1);
 }
 
 // `persona track` with speech: the renders of ClosedLoopJoint's sequence as a folder of images and the

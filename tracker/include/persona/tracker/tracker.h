@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <memory>
 #include <optional>
+#include <span>
 #include <string>
 
 #include <Eigen/Core>
@@ -69,6 +70,7 @@ struct TrackerConfig {
 struct NeutralCheck {
   double largest = 0.0;
   std::string unit;
+  double time_s = 0.0;  // the frame that showed it
   bool neutral = true;
 };
 
@@ -95,6 +97,12 @@ class Tracker {
   // the detector, the identity fit, the transfer and the solve.
   Result<TrackedFrame> track(const VideoFrame& frame, const Eigen::VectorXd* phoneme_target);
 
+  // The user's face from chosen neutral frames (one, or several views: face::fit_identity on all of
+  // them) instead of the first frame with a face; call it before the first track(). Errors:
+  // invalid_argument (audio mode, already fitted, no frames, another size), invalid_data for a frame
+  // without a face, and those of the fit.
+  Result<void> fit_neutral(std::span<const VideoFrame> frames);
+
   const PinholeCamera& camera() const { return camera_; }
   // The solver of the user's face (null until the first face in video and joint modes).
   const FrameSolver* solver() const { return solver_ ? &*solver_ : nullptr; }
@@ -108,7 +116,7 @@ class Tracker {
           const PinholeCamera& camera, const TrackerConfig& config)
       : model_(&model), detector_(std::move(detector)), width_(width), height_(height), camera_(camera),
         config_(config) {}
-  Result<void> start_from_neutral(const VideoFrame& frame, const FrameLandmarks& landmarks);
+  Result<void> start_from_neutral(std::span<const VideoFrame> frames, std::span<const FrameLandmarks> landmarks);
   Result<FramePupils> apply_eyes(const VideoFrame& frame, const FrameLandmarks& landmarks);
 
   const FaceModel* model_;
