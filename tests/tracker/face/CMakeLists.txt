@@ -30,7 +30,8 @@ endif()
 if(TARGET persona)
   persona_add_test(track_io_tests
     SOURCES track_io_test.cpp
-    LIBS persona::face persona::video persona::synth persona::audio persona::animation nlohmann_json::nlohmann_json
+    LIBS persona::face persona::video persona::synth persona::audio persona::animation persona::engine
+         nlohmann_json::nlohmann_json
     LABELS vulkan)
   target_compile_definitions(track_io_tests PRIVATE PERSONA_CLI="$<TARGET_FILE:persona>")
   add_dependencies(track_io_tests persona persona_reference_head_assets)

@@ -1,5 +1,5 @@
 // `persona track`'s inputs and outputs on a short video made here: frames of the reference head rendered
-// by `persona render` (lavapipe) with the jaw moving, muxed by ffmpeg with a flite utterance. The video's
+// by the engine (lavapipe) with the jaw moving, muxed by ffmpeg with a flite utterance. The video's
 // own audio track drives joint mode exactly as the same audio given with --audio; CSV output; the
 // --render-out video; audio shorter or longer than the video. The dlib model, ffmpeg and a Vulkan device
 // are required: their absence fails.
@@ -24,6 +24,7 @@
 #include "persona/tracker/synth.h"
 #include "persona/tracker/tracker.h"
 #include "persona/tracker/video.h"
+#include "support/reference_head_scene.h"
 #include "support/test_env.h"
 
 namespace persona {
@@ -59,10 +60,11 @@ std::string output_of(const std::string& cmd) {
   return r.status == 0 ? r.out : std::string();
 }
 
-// The renders (made once per test process) and the utterance: frame 0 neutral, then the jaw opening
-// and closing; speech.wav is 1.7 s, longer than the 0.8 s of frames.
+// The renders (made once per test process, in process: tests/support/reference_head_scene.h) and the
+// utterance: frame 0 neutral, then the jaw opening and closing; speech.wav is 1.7 s, longer than the
+// 0.8 s of frames.
 struct Clip {
-  fs::path dir, frames, speech, video;  // video: the frames with speech.wav as its audio track (AAC)
+  fs::path dir, speech, video;  // video: the frames with speech.wav as its audio track (AAC)
   synth::SynthUtterance utterance;
   std::string error;
 };
@@ -72,24 +74,27 @@ const Clip& clip() {
   static Clip c = [] {
     Clip x;
     x.dir = tmp.path();
-    x.frames = x.dir / "frames";
-    fs::create_directories(x.frames);
     auto u = synth::synthesize(kScript, "slt");
     if (!u) return x.error = u.error().describe(), x;
     x.utterance = *u;
     x.speech = x.dir / "speech.wav";
     if (!save_wav(x.speech, u->samples, u->sample_rate)) return x.error = "cannot write speech.wav", x;
+    if (!test::reference_head_scene().error.empty()) return x.error = test::reference_head_scene().error, x;
+    // The frames as one raw RGBA stream for ffmpeg.
+    const fs::path raw = x.dir / "frames.rgba";
+    std::ofstream out(raw, std::ios::binary);
     for (int i = 0; i < kFrames; ++i) {
-      const double jaw = i == 0 ? 0.0 : 0.3 * (1.0 - std::cos(2.0 * 3.14159265 * i / 10.0));
-      char name[32];
-      std::snprintf(name, sizeof name, "frame_%03d.png", i);
-      const std::string cmd = std::string("\"") + PERSONA_CLI + "\" --log-level warn render --size 640x480 --weights jawOpen=" +
-                              std::to_string(jaw) + " --out " + quoted(x.frames / name);
-      if (run(cmd) != 0) return x.error = "failed: " + cmd, x;
+      const float jaw = i == 0 ? 0.0f : float(0.3 * (1.0 - std::cos(2.0 * 3.14159265 * i / 10.0)));
+      AvatarPose pose;
+      const RenderedImage image = test::render_reference_head(pose, {{"jawOpen", jaw}}, 0.0f, 0.0f);
+      if (image.width != 640 || image.height != 480) return x.error = "a render failed", x;
+      out.write(reinterpret_cast<const char*>(image.rgba8.data()), std::streamsize(image.rgba8.size()));
     }
+    out.close();
+    if (!out) return x.error = "cannot write the frames", x;
     x.video = x.dir / "clip.mp4";
-    const std::string mux = "ffmpeg -nostdin -hide_banner -loglevel error -y -framerate 25 -i " +
-                            quoted(x.frames / "frame_%03d.png") + " -i " + quoted(x.speech) +
+    const std::string mux = "ffmpeg -nostdin -hide_banner -loglevel error -y -f rawvideo -pix_fmt rgba -s 640x480 "
+                            "-framerate 25 -i " + quoted(raw) + " -i " + quoted(x.speech) +
                             " -map 0:v -map 1:a -c:v libx264 -pix_fmt yuv420p -crf 12 -c:a aac " + quoted(x.video);
     if (run(mux) != 0) return x.error = "failed: " + mux, x;
     return x;
