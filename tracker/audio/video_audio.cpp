@@ -42,14 +42,15 @@ std::string av_message(int code) {
   return buf;
 }
 
-// Decoded frames as mono float at the stream's rate. The converter is made from the first frame and
-// again whenever the decoder changes its format, layout or rate mid-stream (rates must stay one).
-class MonoCollector {
+// Decoded frames as interleaved float at the stream's rate and channel count (convert_audio down-mixes
+// and resamples them as load_audio does a file's). The converter is made from the first frame and again
+// whenever the decoder changes its format or layout mid-stream; rate and channel count must stay.
+class SampleCollector {
  public:
-  explicit MonoCollector(const std::string& where) : where_(where) {}
-  ~MonoCollector() { av_channel_layout_uninit(&layout_); }
-  MonoCollector(const MonoCollector&) = delete;
-  MonoCollector& operator=(const MonoCollector&) = delete;
+  explicit SampleCollector(const std::string& where) : where_(where) {}
+  ~SampleCollector() { av_channel_layout_uninit(&layout_); }
+  SampleCollector(const SampleCollector&) = delete;
+  SampleCollector& operator=(const SampleCollector&) = delete;
 
   void add(const AVFrame& frame) {
     if (frame.nb_samples <= 0) return;
@@ -57,25 +58,21 @@ class MonoCollector {
     if (frame.sample_rate != rate_) fail(ErrorCode::unsupported, "the audio track changes its sample rate", where_);
     const int channels = frame.ch_layout.nb_channels;
     if (channels <= 0) fail(ErrorCode::invalid_data, "an audio frame without channels", where_);
+    if (channels_ == 0) channels_ = channels;
+    if (channels != channels_) fail(ErrorCode::unsupported, "the audio track changes its channel count", where_);
     if (!swr_ || frame.format != format_ || av_channel_layout_compare(&frame.ch_layout, &layout_) != 0) reset(frame);
-    interleaved_.resize(std::size_t(frame.nb_samples) * std::size_t(channels));
-    auto* out = reinterpret_cast<std::uint8_t*>(interleaved_.data());
+    const std::size_t start = samples_.size();
+    samples_.resize(start + std::size_t(frame.nb_samples) * std::size_t(channels));
+    auto* out = reinterpret_cast<std::uint8_t*>(samples_.data() + start);
     const int made = swr_convert(swr_.get(), &out, frame.nb_samples, const_cast<const std::uint8_t**>(frame.extended_data),
                                  frame.nb_samples);
     if (made < 0) fail(ErrorCode::invalid_data, "audio conversion failed: " + av_message(made), where_);
-    // The same down-mix as load_audio: the mean of the channels.
-    for (int i = 0; i < made; ++i) {
-      float s = 0.0f;
-      for (int c = 0; c < channels; ++c) s += interleaved_[std::size_t(i) * std::size_t(channels) + std::size_t(c)];
-      s /= static_cast<float>(channels);
-      mono_.push_back(std::isfinite(s) ? s : 0.0f);
-    }
-    channels_ = channels;
+    samples_.resize(start + std::size_t(made) * std::size_t(channels));
   }
 
   int rate() const { return rate_; }
   int channels() const { return channels_; }
-  std::vector<float>& mono() { return mono_; }
+  std::vector<float>& interleaved() { return samples_; }
 
  private:
   void reset(const AVFrame& frame) {
@@ -97,8 +94,7 @@ class MonoCollector {
   int format_ = -1;
   int rate_ = 0;
   int channels_ = 0;
-  std::vector<float> interleaved_;
-  std::vector<float> mono_;
+  std::vector<float> samples_;
 };
 
 }  // namespace
@@ -131,7 +127,7 @@ Result<AudioClip> load_video_audio(const std::filesystem::path& path) {
     std::unique_ptr<AVPacket, PacketFree> packet(av_packet_alloc());
     std::unique_ptr<AVFrame, FrameFree> frame(av_frame_alloc());
     if (!packet || !frame) fail(ErrorCode::internal, "out of memory", where);
-    MonoCollector collected(where);
+    SampleCollector collected(where);
     int bad_packets = 0;
     auto drain = [&] {
       for (;;) {
@@ -162,8 +158,8 @@ Result<AudioClip> load_video_audio(const std::filesystem::path& path) {
     }
     avcodec_send_packet(decoder.get(), nullptr);
     drain();
-    std::vector<float>& mono = collected.mono();
-    if (mono.empty()) fail(ErrorCode::invalid_data, "the audio stream holds no samples that decode (corrupt?)", where);
+    std::vector<float>& samples = collected.interleaved();
+    if (samples.empty()) fail(ErrorCode::invalid_data, "the audio stream holds no samples that decode (corrupt?)", where);
     if (truncated || bad_packets > 0)
       log::warn("{}: the audio track is damaged ({} packets did not decode{}); using what decodes", where, bad_packets,
                 truncated ? ", the file ends early" : "");
@@ -174,15 +170,16 @@ Result<AudioClip> load_video_audio(const std::filesystem::path& path) {
     if (video >= 0 && stream.start_time != AV_NOPTS_VALUE && input->streams[video]->start_time != AV_NOPTS_VALUE)
       offset_s = double(stream.start_time) * av_q2d(stream.time_base) -
                  double(input->streams[video]->start_time) * av_q2d(input->streams[video]->time_base);
-    const auto shift = static_cast<std::ptrdiff_t>(std::llround(offset_s * collected.rate()));
-    if (shift > 0) mono.insert(mono.begin(), std::size_t(shift), 0.0f);
-    if (shift < 0) mono.erase(mono.begin(), mono.begin() + std::min<std::ptrdiff_t>(-shift, std::ptrdiff_t(mono.size())));
+    // Whole sample frames (all channels) in or out.
+    const auto shift = static_cast<std::ptrdiff_t>(std::llround(offset_s * collected.rate())) * collected.channels();
+    if (shift > 0) samples.insert(samples.begin(), std::size_t(shift), 0.0f);
+    if (shift < 0)
+      samples.erase(samples.begin(), samples.begin() + std::min<std::ptrdiff_t>(-shift, std::ptrdiff_t(samples.size())));
     if (shift != 0) log::debug("{}: the audio track starts {:.3f} s after the video", where, offset_s);
-    if (mono.empty()) fail(ErrorCode::invalid_data, "the audio track ends before the video starts", where);
+    if (samples.empty()) fail(ErrorCode::invalid_data, "the audio track ends before the video starts", where);
 
-    auto clip = convert_audio(mono, collected.rate(), 1);
+    auto clip = convert_audio(samples, collected.rate(), collected.channels());
     if (!clip) fail(clip.error().code, clip.error().message, where);
-    clip->source_channels = collected.channels();
     clip->source_format = std::string(codec->name) + " in " + input->iformat->name;
     log::debug("{}: audio track {} Hz, {} ch, {}, {:.2f} s", where, clip->source_rate, clip->source_channels,
                clip->source_format, clip->source_duration);

@@ -89,6 +89,25 @@ FaceState to_face_state(const FrameState& state, double time_s, std::uint64_t fr
   return f;
 }
 
+Result<Landmarks68> FrameSolver::project_landmarks(const FrameState& state) const {
+  if (state.coefficients.size() != 46)
+    return Error{ErrorCode::invalid_argument, "the state needs 46 coefficients", "frame solver"};
+  Landmarks68 out{};
+  for (std::size_t k = 0; k < 68; ++k) {
+    const int v = state.landmark_vertices[k];
+    if (v < 0 || std::size_t(v) >= row_of_.size())
+      return Error{ErrorCode::invalid_argument, "a landmark vertex outside the face", "frame solver"};
+    // The solver's own vertices from its compact rows; any other from the full units.
+    const int row = row_of_[std::size_t(v)];
+    const Eigen::Vector3d delta = row >= 0 ? Eigen::Vector3d(compact_units_.middleRows(row, 3) * state.coefficients)
+                                           : Eigen::Vector3d(face_.units.middleRows(Eigen::Index(3) * v, 3).cast<double>() *
+                                                             state.coefficients);
+    const Eigen::Vector2d q = camera_.project(state.pose.rotation * (vertex(face_.neutral, v) + delta) + state.pose.translation);
+    out[k] = glm::vec2(float(q.x()), float(q.y()));
+  }
+  return out;
+}
+
 FrameState FrameSolver::start_state(const RigidPose& pose) const {
   FrameState s;
   s.pose = pose;

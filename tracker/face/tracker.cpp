@@ -116,14 +116,9 @@ Result<void> Tracker::fit_neutral(std::span<const VideoFrame> frames) {
 Result<FramePupils> Tracker::apply_eyes(const VideoFrame& frame, const FrameLandmarks& landmarks) {
   auto pupils = locate_pupils(frame, landmarks, config_.pupils);
   if (!pupils) return pupils.error();
-  const UserFace& face = solver_->face();
-  Eigen::VectorXf shape = face.neutral;
-  for (int v : state_.landmark_vertices) {
-    const Eigen::Index r = Eigen::Index(3) * v;
-    shape.segment<3>(r) += face.units.middleRows(r, 3) * state_.coefficients.cast<float>();
-  }
-  const Landmarks68 corners = project_vertices(shape, state_.landmark_vertices, state_.pose, camera_);
-  auto gaze = estimate_gaze(corners, *pupils, state_.pose, gaze_ ? &*gaze_ : nullptr, config_.gaze);
+  auto corners = solver_->project_landmarks(state_);
+  if (!corners) return corners.error();
+  auto gaze = estimate_gaze(*corners, *pupils, state_.pose, gaze_ ? &*gaze_ : nullptr, config_.gaze);
   if (!gaze) return gaze.error();
   if (auto set = set_gaze_units(*gaze, state_.coefficients); !set) return set.error();
   gaze_ = *gaze;

@@ -352,8 +352,9 @@ TEST(Tracker, NamedNeutralFramesBeatAnExpressiveStart) {
 // face, and a frame without one holds the last state rather than failing. A neutral lit frame starts the
 // track; then a frame with the jaw open (0.5) at full brightness, 1/8, 1/32 of it and black. Measured:
 // lit jawOpen 0.29; 1/8 tracked (confidence 0.98), jawOpen 0.35 (the smooth term still catching up on
-// the repeated frame); 1/32 and black have no face and hold the state. Bounds: black has no face; a frame with a face has a confidence; at 1/8 the jaw within 0.1
-// of the lit reading.
+// the repeated frame); 1/32 and black have no face and hold the state. Bounds: black has no face; a
+// frame with a face has a confidence; at 1/8 the jaw within 0.1 of the lit reading; a frame without a
+// face keeps the previous frame's coefficients exactly.
 TEST(Tracker, VeryDarkFramesHoldTheFaceOrSayThereIsNone) {
   Scene& s = scene();
   ASSERT_TRUE(s.error.empty()) << s.error;
@@ -367,6 +368,7 @@ TEST(Tracker, VeryDarkFramesHoldTheFaceOrSayThereIsNone) {
   ASSERT_TRUE(tracker.ok()) << tracker.error().describe();
   ASSERT_TRUE(tracker->track(neutral, nullptr).ok());
   double lit_jaw = 0;
+  Eigen::VectorXd previous;
   int step = 2;
   for (int divisor : {1, 8, 32, 0}) {
     VideoFrame dark = lit;
@@ -390,16 +392,20 @@ TEST(Tracker, VeryDarkFramesHoldTheFaceOrSayThereIsNone) {
     }
     if (tracked->landmarks.has_face()) {
       EXPECT_GT(tracked->landmarks.confidence, 0.0f);
+    } else {
+      ASSERT_TRUE(tracked->solved.has_value());
+      EXPECT_EQ(tracked->solved->coefficients, previous) << "the state is held";
     }
+    previous = tracked->solved->coefficients;
   }
 }
 
 // The tracker's eyes come from the pupils: a gaze to the subject's left and a blink, neither of which the
 // 68 landmarks show (the eye-look units move only the eyeballs; dlib hardly closes its lid points).
 // Measured: eyeOut_L 0.51, eyeIn_R 0.45 (the other directions 0.00), eyeBlink 1.00 on both eyes; without
-// the pupils no gaze and eyeBlink 0.00. Bounds: the gaze reads the right way round on both eyes (out on the left
-// eye, in on the right) by more than 0.2 and the other direction stays under 0.1; the blink above 0.8,
-// and without the pupils under 0.2.
+// the pupils no gaze and eyeBlink 0.00. Bounds: the gaze reads the right way round on both eyes (out on
+// the left eye, in on the right) by more than 0.2 and the other direction stays under 0.1; the blink
+// above 0.8, and without the pupils under 0.2.
 TEST(Tracker, GazeAndBlinksFromThePupils) {
   Scene& s = scene();
   ASSERT_TRUE(s.error.empty()) << s.error;

@@ -233,8 +233,10 @@ TEST(HostFrames, EveryFormatWithStride) {
 // No camera at that index (or a negative index) is a clear error, not an empty stream. A real camera is
 // not part of the test machines; opening one is the same VideoCapture path as a file.
 TEST(Camera, MissingCameraIsAnError) {
+  int tried = 0;
   for (int index = 60; index < 64; ++index) {
     if (std::filesystem::exists("/dev/video" + std::to_string(index))) continue;
+    ++tried;
     auto missing = open_camera(index);
     ASSERT_FALSE(missing.ok());
     EXPECT_EQ(missing.error().code, ErrorCode::not_found);
@@ -242,6 +244,7 @@ TEST(Camera, MissingCameraIsAnError) {
         << missing.error().describe();
     break;
   }
+  EXPECT_EQ(tried, 1) << "/dev/video60-63 all exist: no index to try";
   auto negative = open_camera(-1);
   ASSERT_FALSE(negative.ok());
   EXPECT_EQ(negative.error().code, ErrorCode::invalid_argument);

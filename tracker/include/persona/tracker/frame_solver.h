@@ -70,6 +70,10 @@ class FrameSolver {
   // A neutral face at `pose` (the identity fit's, typically), with the annotated landmark vertices.
   FrameState start_state(const RigidPose& pose) const;
 
+  // Where `state`'s face puts the 68 landmarks in the image (its landmark vertices projected).
+  // invalid_argument for a state without 46 coefficients or with a vertex outside the face.
+  Result<Landmarks68> project_landmarks(const FrameState& state) const;
+
   const UserFace& face() const { return face_; }
 
  private:
