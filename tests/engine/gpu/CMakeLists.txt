@@ -23,6 +23,9 @@ persona_add_test(engine_gpu_missing_device_tests
 if(TARGET persona)
   target_compile_definitions(engine_gpu_tests PRIVATE PERSONA_CLI_PATH="$<TARGET_FILE:persona>")  # corpus_render_test
   set(_cli_dir ${CMAKE_CURRENT_BINARY_DIR}/cli-output)
+  # Made here, not by whichever test happens to run first: the demo test redirects its log into it
+  # before persona runs, and the tests run in parallel in any order.
+  file(MAKE_DIRECTORY ${_cli_dir})
   # The PNG of an earlier run is removed first, so only this run's image can pass; it must be a PNG of
   # the asked size (ffprobe reads its header).
   add_test(NAME cli_render_writes_png
