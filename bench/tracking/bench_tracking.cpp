@@ -1,5 +1,6 @@
 // bench_tracking: medians of the video path's steps at 640x480 on renders of the reference head (a
-// talking, turning head): the landmark detector per tracked frame, dlib's shape predictor alone from
+// talking, turning head): the landmark detector per tracked frame (and with its check on every frame),
+// dlib's shape predictor alone from
 // the same boxes and the packed one the detector uses (the floor of the landmark step), the per-frame solve in video and joint
 // mode, the pupils, the whole tracker per frame, the identity fit and the deformation transfer of the 46
 // units. One thread. Results:
@@ -40,6 +41,15 @@ using Clock = std::chrono::steady_clock;
 double median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
   return v.empty() ? 0.0 : v[v.size() / 2];
+}
+double mean(const std::vector<double>& v) {
+  double sum = 0;
+  for (double x : v) sum += x;
+  return v.empty() ? 0.0 : sum / double(v.size());
+}
+double percentile90(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v.empty() ? 0.0 : v[std::min(v.size() - 1, v.size() * 9 / 10)];
 }
 double ms_since(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
 
@@ -100,8 +110,12 @@ int main(int argc, char** argv) {
   dlib::deserialize(PERSONA_DLIB_LANDMARK_MODEL) >> predictor;
   std::ifstream model_file(PERSONA_DLIB_LANDMARK_MODEL, std::ios::binary);
   const PackedShapePredictor packed = PackedShapePredictor::deserialize(model_file);
+  DlibLandmarkConfig always;
+  always.check_every = 1;
+  auto checked = make_dlib_landmark_detector(always);
+  if (!checked) return fail(checked.error());
   std::vector<FrameLandmarks> found;
-  std::vector<double> landmark_ms, predictor_ms, packed_ms;
+  std::vector<double> landmark_ms, checked_ms, predictor_ms, packed_ms;
   for (const VideoFrame& f : video) {
     const auto t0 = Clock::now();
     auto r = (*detector)->process(f);
@@ -109,6 +123,11 @@ int main(int argc, char** argv) {
     if (!r) return fail(r.error());
     if (!r->has_face()) return fail(Error{ErrorCode::invalid_data, "no face in a render", "bench_tracking"});
     if (r->mode == LandmarkMode::tracked) landmark_ms.push_back(ms);
+    const auto tc = Clock::now();
+    auto c = (*checked)->process(f);
+    const double check_ms = ms_since(tc);
+    if (!c) return fail(c.error());
+    if (c->mode == LandmarkMode::tracked) checked_ms.push_back(check_ms);
     dlib::array2d<dlib::rgb_pixel> img(f.height, f.width);
     for (int y = 0; y < f.height; ++y)
       for (int x = 0; x < f.width; ++x) {
@@ -195,7 +214,9 @@ int main(int argc, char** argv) {
   std::printf("device: %s; %d frames at 640x480 (%zu tracked)\n", (*engine)->device_name().c_str(), frames,
               landmark_ms.size());
   std::printf("| step | median ms |\n|---|---|\n");
-  std::printf("| landmarks per tracked frame (detector: predictor + check) | %.2f |\n", median(landmark_ms));
+  std::printf("| landmarks per tracked frame (detector: predictor, the check every few frames) | %.2f |\n", median(landmark_ms));
+  std::printf("| the same, mean / 90th percentile | %.2f / %.2f |\n", mean(landmark_ms), percentile90(landmark_ms));
+  std::printf("| landmarks per tracked frame, the check on every frame (check_every 1) | %.2f |\n", median(checked_ms));
   std::printf("| dlib shape predictor alone | %.2f |\n", median(predictor_ms));
   std::printf("| packed shape predictor alone (the detector's) | %.2f |\n", median(packed_ms));
   std::printf("| per-frame solve, video | %.2f |\n", median(video_ms));
@@ -203,6 +224,7 @@ int main(int argc, char** argv) {
   std::printf("| landmarks + joint solve | %.2f |\n", median(landmark_ms) + median(joint_ms));
   std::printf("| pupils (locate_pupils) | %.2f |\n", median(pupil_ms));
   std::printf("| whole tracker per frame, joint (face::Tracker: landmarks, solve, eyes) | %.2f |\n", median(tracker_ms));
+  std::printf("| the same, mean / 90th percentile | %.2f / %.2f |\n", mean(tracker_ms), percentile90(tracker_ms));
   std::printf("| identity fit | %.1f |\n", median(fit_ms));
   std::printf("| deformation transfer, 46 units | %.0f |\n", median(transfer_ms));
   return 0;

@@ -1,9 +1,12 @@
 // The dlib landmark detector: HOG frontal face detector on a downscaled frame to acquire, then the
 // 68-point shape predictor (Kazemi and Sullivan's regression trees, packed: packed_shape_predictor.h)
-// from a box derived from the previous frame's landmarks. Each tracked frame is checked by running the
-// detector once more on a small crop around the tracked face (a fraction of a full detection's cost):
-// its score is the confidence; a fit whose box disagrees with the detector's starts again from the
-// detector's box, and a face the detector no longer sees re-acquires on the whole frame.
+// from a box derived from the previous frame's landmarks. A tracked frame is checked by running the
+// detector once more on a small crop around the tracked face: its score is the confidence; a fit whose
+// box disagrees with the detector's starts again from the detector's box, and a face the detector no
+// longer sees re-acquires on the whole frame. That check is most of a tracked frame's cost, so it runs
+// every few frames, and in between whenever a cheap test doubts the fit: the face's appearance no longer
+// matches the last checked frame's (normalised cross-correlation of a small patch), or the fit moved
+// far from where it started.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -44,6 +47,16 @@ constexpr float kTrackedRegionBoxes = 2.2f;
 // Below this overlap between the detector's box and the tracked ones, the fit has drifted. On the
 // renders' tracked frames the overlaps are 0.74-0.89; a 45-pixel jump of a 170-pixel face gives 0.58.
 constexpr float kAgreeingOverlap = 0.65f;
+
+// Between checks. The check runs at least every check_every-th tracked frame, and on any frame whose
+// face patch (the tracking box, kPatchSide pixels square) correlates with the last checked frame's by
+// less than kSameFaceCorrelation, or whose fit ended further from its start box than kSteadyOverlap.
+// On the renders (25 fps, the head turning 4 degrees a frame, jaw and smile moving) a face keeps 0.95-0.99
+// after one frame and falls to 0.53-0.95 by the fourth; a frame gone to the back of the head gives 0.03,
+// a face jumped a third of its width 0.09, a flat frame 0 (tracker/video/README.md).
+constexpr int kPatchSide = 24;
+constexpr float kSameFaceCorrelation = 0.6f;
+constexpr float kSteadyOverlap = 0.8f;
 
 float iou(const FaceBox& a, const FaceBox& b) {
   const float x0 = std::max(a.left, b.left), y0 = std::max(a.top, b.top);
@@ -154,21 +167,34 @@ class DlibLandmarkDetector final : public LandmarkDetector {
     out.points = predict(out.box);
     out.mode = LandmarkMode::acquired;
     out.confidence = confidence_from_score(largest->detection_confidence);
-    previous_ = out.points;
+    checked(out);
     tracking_ = true;
     return out;
   }
 
-  // Predicts from the box of the previous landmarks, then checks the fit with the detector on a crop
-  // around it. Three outcomes: the detector agrees (tracked); it sees the face elsewhere in the crop
-  // (the fit drifted: predict again from its box, an acquisition); it sees no face (lost: the caller
-  // re-acquires on the whole frame).
+  // Predicts from the box of the previous landmarks, then, when it is a check's turn or the cheap test
+  // doubts the fit, checks it with the detector on a crop around it. Three outcomes of a check: the
+  // detector agrees (tracked); it sees the face elsewhere in the crop (the fit drifted: predict again from
+  // its box, an acquisition); it sees no face (lost: the caller re-acquires on the whole frame). A frame
+  // between checks keeps the last check's confidence.
   FrameLandmarks track(double time_s) {
     FrameLandmarks out;
     out.time_s = time_s;
     out.box = tracking_box(previous_);
     out.points = predict(out.box);
-    const Check c = check(tracking_box(out.points));
+    const FaceBox fitted = tracking_box(out.points);
+    ++since_check_;
+    const float steady = iou(out.box, fitted);
+    const float same = correlation(patch(fitted), reference_patch_);
+    if (since_check_ < config_.check_every && steady >= kSteadyOverlap && same >= kSameFaceCorrelation) {
+      out.confidence = checked_confidence_;
+      out.mode = LandmarkMode::tracked;
+      previous_ = out.points;
+      return out;
+    }
+    log::debug("landmarks at {:.3f} s: checked ({} frame(s) since the last check, correlation {:.2f}, start overlap {:.2f})",
+               time_s, since_check_, same, steady);
+    const Check c = check(fitted);
     const float confidence = c.found ? confidence_from_score(c.score) : 0.0f;
     if (confidence < config_.min_confidence) {
       FrameLandmarks lost;
@@ -185,8 +211,40 @@ class DlibLandmarkDetector final : public LandmarkDetector {
       out.points = predict(out.box);
       out.mode = LandmarkMode::acquired;
     }
-    previous_ = out.points;
+    checked(out);
     return out;
+  }
+
+  // A frame the detector vouched for (an acquisition or a check): the reference for the frames after it.
+  void checked(const FrameLandmarks& f) {
+    previous_ = f.points;
+    reference_patch_ = patch(tracking_box(f.points));
+    checked_confidence_ = f.confidence;
+    since_check_ = 0;
+  }
+
+  // The grey pixels of `box` averaged down to kPatchSide x kPatchSide (empty when the box leaves the
+  // converted region).
+  cv::Mat patch(const FaceBox& box) const {
+    const cv::Rect r(int(std::lround(box.left - grey_origin_.x)), int(std::lround(box.top - grey_origin_.y)),
+                     int(std::lround(box.width)), int(std::lround(box.height)));
+    const cv::Rect inside = r & cv::Rect(0, 0, grey_.cols, grey_.rows);
+    if (inside.width < kPatchSide || inside.height < kPatchSide || inside.area() < r.area() * 3 / 4) return {};
+    cv::Mat out;
+    cv::resize(grey_(inside), out, cv::Size(kPatchSide, kPatchSide), 0, 0, cv::INTER_AREA);
+    out.convertTo(out, CV_32F);
+    return out;
+  }
+
+  // Normalised cross-correlation of two patches; 0 when either is missing or flat.
+  static float correlation(const cv::Mat& a, const cv::Mat& b) {
+    if (a.empty() || b.empty()) return 0.0f;
+    cv::Scalar ma, sa, mb, sb;
+    cv::meanStdDev(a, ma, sa);
+    cv::meanStdDev(b, mb, sb);
+    if (sa[0] < 1.0 || sb[0] < 1.0) return 0.0f;
+    const double cross = (a - ma[0]).dot(b - mb[0]) / double(a.total());
+    return float(cross / (sa[0] * sb[0]));
   }
 
   struct Check {
@@ -236,6 +294,10 @@ class DlibLandmarkDetector final : public LandmarkDetector {
   glm::vec2 grey_origin_{0.0f};
   Landmarks68 previous_{};
   bool tracking_ = false;
+  // The last checked frame's face patch and confidence, and the tracked frames since it.
+  cv::Mat reference_patch_;
+  float checked_confidence_ = 0.0f;
+  int since_check_ = 0;
 };
 
 }  // namespace
@@ -283,6 +345,7 @@ Result<std::unique_ptr<LandmarkDetector>> make_dlib_landmark_detector(const Dlib
   if (!std::filesystem::is_regular_file(path, ec))
     return Error{ErrorCode::not_found, "the dlib 68-point landmark model is missing (Debian: libdlib-data)", path};
   if (config.acquire_width < 80) return Error{ErrorCode::invalid_argument, "acquire_width below the detector's 80-pixel window", "landmarks"};
+  if (config.check_every < 1) return Error{ErrorCode::invalid_argument, "check_every must be at least 1", "landmarks"};
   return capture([&]() -> std::unique_ptr<LandmarkDetector> {
     const auto start = std::chrono::steady_clock::now();
     std::ifstream in(path, std::ios::binary);

@@ -189,12 +189,18 @@ TEST(LandmarkBoxMapping, MatchesTheDetectorsBoxes) {
 // as detecting in every frame gets. Measured: 1 acquisition, 39 tracked frames; mean error 0.050 of the
 // eye-corner distance (detection in every frame: see the printout), worst frame 0.079. Bounds: every
 // frame has a face, at most 3 acquisitions, mean at most 0.065 and within 1.25 times the per-frame
-// detection's, worst at most 0.10 (the single-render judge allows 0.06 frontal, 0.10 elsewhere).
+// detection's, worst at most 0.10 (the single-render judge allows 0.06 frontal, 0.10 elsewhere). The
+// detector's check every fourth frame against a detector that checks every frame: measured 0.0497
+// against 0.050; bound: within 5%.
 TEST(DlibLandmarks, TracksAMovingTalkingHead) {
   ASSERT_TRUE(renderer().error.empty()) << renderer().error;
   auto detector = make_detector();
   auto every_frame = make_detector();  // reset before each frame: detection only, for comparison
-  ASSERT_TRUE(detector && every_frame);
+  DlibLandmarkConfig always;
+  always.check_every = 1;
+  auto checked = make_dlib_landmark_detector(always);  // the check on every tracked frame, for comparison
+  ASSERT_TRUE(detector && every_frame && checked.ok());
+  double sum_checked = 0;
   const int frames = 40;
   int acquired = 0, tracked = 0;
   double sum = 0, worst = 0, min_conf = 1, sum_detected = 0;
@@ -228,6 +234,10 @@ TEST(DlibLandmarks, TracksAMovingTalkingHead) {
     worst = std::max(worst, e);
     min_conf = std::min(min_conf, double(result->confidence));
 
+    auto with_check = (*checked)->process(r.frame);
+    ASSERT_TRUE(with_check.ok() && with_check->has_face()) << "frame " << i;
+    sum_checked += mean_error_iod(with_check->points, r);
+
     every_frame->reset();
     t0 = std::chrono::steady_clock::now();
     auto detected = every_frame->process(r.frame);
@@ -242,15 +252,17 @@ TEST(DlibLandmarks, TracksAMovingTalkingHead) {
     std::sort(v.begin(), v.end());
     return v.empty() ? 0.0 : v[v.size() / 2];
   };
-  std::printf("%d frames: %d acquired, %d tracked; mean error %.4f (detecting every frame %.4f), worst %.4f of the "
-              "eye-corner distance; lowest confidence %.3f; median %.2f ms per tracked frame, %.2f ms per detected "
-              "frame (640x480)\n", frames, acquired, tracked, sum / frames, sum_detected / frames, worst, min_conf,
-              median(tracked_ms), median(detected_ms));
+  std::printf("%d frames: %d acquired, %d tracked; mean error %.4f (checking every frame %.4f, detecting every frame "
+              "%.4f), worst %.4f of the eye-corner distance; lowest confidence %.3f; median %.2f ms per tracked frame, "
+              "%.2f ms per detected frame (640x480)\n", frames, acquired, tracked, sum / frames, sum_checked / frames,
+              sum_detected / frames, worst, min_conf, median(tracked_ms), median(detected_ms));
   EXPECT_GE(acquired, 1);
   EXPECT_LE(acquired, 3);
   EXPECT_EQ(acquired + tracked, frames);
   EXPECT_LE(sum / frames, 0.065);
   EXPECT_LE(sum / frames, 1.25 * sum_detected / frames);
+  // Checking every fourth frame (and when the face looks different) loses nothing against every frame.
+  EXPECT_LE(sum, 1.05 * sum_checked);
   EXPECT_LE(worst, 0.10);
 }
 
@@ -338,7 +350,9 @@ TEST(DlibLandmarks, TheLargestFaceThenTheTrackedOne) {
 }
 
 // The face leaves (the camera sees the back of the head, then an empty frame) and returns: no face is
-// reported as such, and the face is acquired again.
+// reported as such, and the face is acquired again. The back of the head comes two frames after the
+// acquisition, before the detector's check is due (every fourth tracked frame): the appearance test
+// between checks must call it.
 TEST(DlibLandmarks, NoFaceIsReportedAndTheFaceReacquired) {
   ASSERT_TRUE(renderer().error.empty()) << renderer().error;
   auto detector = make_detector();
@@ -439,6 +453,11 @@ TEST(DlibLandmarks, BadInputIsAnError) {
   broken.rgb.resize(5);
   EXPECT_EQ(detector->process(broken).error().code, ErrorCode::invalid_argument);
   EXPECT_EQ(detector->process(VideoFrame{}).error().code, ErrorCode::invalid_argument);
+  DlibLandmarkConfig never_checked;
+  never_checked.check_every = 0;
+  auto unchecked = make_dlib_landmark_detector(never_checked);
+  ASSERT_FALSE(unchecked.ok());
+  EXPECT_EQ(unchecked.error().code, ErrorCode::invalid_argument);
 }
 
 }  // namespace

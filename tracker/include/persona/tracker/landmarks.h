@@ -59,6 +59,9 @@ struct DlibLandmarkConfig {
   bool acquire_full_frame_fallback = true;
   // A tracked frame whose confidence falls below this re-acquires (in the same frame).
   float min_confidence = 0.5f;
+  // The detector checks a tracked face at least every this many tracked frames, and in between on any
+  // frame whose face no longer looks like the last checked one (tracker/video/README.md); 1: every frame.
+  int check_every = 4;
 };
 
 // Loads the model (not_found when it is missing, invalid_data when it does not deserialise).
