@@ -280,6 +280,7 @@ Result<ClosedLoopResult> run_closed_loop(const ClosedLoopConfig& config) {
         face::TrackerConfig tc;
         tc.solver.phoneme_weight = config.phoneme_weight;
         tc.solver.smooth_weight = config.smooth_weight;
+        tc.solver.sparsity_weight = config.sparsity_weight;
         tc.set_landmark_error(landmark_error);
         tc.horizontal_fov_deg = 2.0 * std::atan(0.5 * image.width / camera->focal_px) * 180.0 / std::numbers::pi;
         for (ModeTrack* m : {&video, &joint}) {
@@ -398,6 +399,7 @@ std::string to_json(const ClosedLoopResult& r, const ClosedLoopConfig& c) {
                       {"landmarks", c.exact_landmarks ? "exact" : "dlib"},
                       {"phoneme_weight", c.phoneme_weight},
                       {"smooth_weight", c.smooth_weight},
+                      {"sparsity_weight", c.sparsity_weight},
                       {"landmark_error", r.landmark_error},
                       {"seconds", rounded(r.seconds)}};
   return j.dump(2);

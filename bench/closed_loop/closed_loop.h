@@ -12,6 +12,7 @@
 
 #include "persona/core/error.h"
 #include "persona/tracker/face.h"
+#include "persona/tracker/frame_solver.h"
 
 namespace persona::bench {
 
@@ -27,7 +28,7 @@ struct ClosedLoopConfig {
   int max_frames = 0;  // 0: the whole utterance
   // The tracker's weights (paper: 15 and 10) and the landmark error E_landmark is counted in, a share of
   // the eye-corner distance (face.h), for the identity fit and the per-frame solve; 0: the detector's.
-  double phoneme_weight = 15.0, smooth_weight = 10.0;
+  double phoneme_weight = 15.0, smooth_weight = 10.0, sparsity_weight = face::FrameSolverConfig{}.sparsity_weight;
   double landmark_error = 0.0;
   // Landmarks from a perfect detector (the true vertices projected) instead of dlib's: what the
   // solver achieves when the detector is not the limit.

@@ -56,6 +56,8 @@ PERSONA_COMMAND("bench", "Measurements that need the whole pipeline: closed-loop
                       ->capture_default_str();
                   loop->add_option("--smooth-weight", config->smooth_weight, "the tracker's w_s")
                       ->capture_default_str();
+                  loop->add_option("--sparsity-weight", config->sparsity_weight, "the tracker's w_1 (sum of the coefficients)")
+                      ->capture_default_str();
                   loop->add_option("--landmark-error", config->landmark_error,
                                    "the landmark error E_landmark counts in, a share of the eye-corner distance "
                                    "(0: the detector's, dlib 0.05, exact 0.01)")

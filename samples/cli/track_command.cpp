@@ -41,6 +41,7 @@ struct TrackOptions {
   std::string phoneme_map = std::string(PERSONA_ASSETS_DIR) + "/phoneme_map/phone_to_units.json";
   double w_phoneme = 15.0;
   double w_smooth = 10.0;
+  double w_sparsity = face::FrameSolverConfig{}.sparsity_weight;
   double landmark_error = face::kDlibLandmarkError;
   std::string face_model = std::string(PERSONA_ASSETS_BUILD_DIR) + "/face_model.bin";
   double fov_deg = face::PinholeCamera::kDefaultHorizontalFovDeg;
@@ -173,6 +174,7 @@ int run_track(const TrackOptions& o) {
   face::TrackerConfig config;
   config.solver.phoneme_weight = o.w_phoneme;
   config.solver.smooth_weight = o.w_smooth;
+  config.solver.sparsity_weight = o.w_sparsity;
   config.set_landmark_error(o.landmark_error);
   config.horizontal_fov_deg = o.fov_deg;
   auto tracker = face::Tracker::create(*model, std::move(detector), (*source)->width(), (*source)->height(), config);
@@ -262,6 +264,8 @@ PERSONA_COMMAND(
       sub.add_option("--phoneme-map", o->phoneme_map, "phone-to-units table (JSON)")->capture_default_str();
       sub.add_option("--w-phoneme", o->w_phoneme, "weight of the phoneme term")->check(CLI::NonNegativeNumber)->capture_default_str();
       sub.add_option("--w-smooth", o->w_smooth, "weight of the smoothness term")->check(CLI::NonNegativeNumber)->capture_default_str();
+      sub.add_option("--w-sparsity", o->w_sparsity, "weight of the sparsity prior in frames without a phoneme term (docs/closed_loop.md)")
+          ->check(CLI::NonNegativeNumber)->capture_default_str();
       sub.add_option("--landmark-error", o->landmark_error,
                      "the detector's expected landmark error, a share of the eye-corner distance (the unit of the "
                      "landmark term)")

@@ -34,16 +34,20 @@ class ClosedLoop : public ::testing::Test {
   std::atomic<int> validation_messages_{0};
 };
 
-ClosedLoopResult run(bool exact) {
+// The default solver (the paper's energy), or with the sparsity prior in video mode
+// (FrameSolverConfig::sparsity_weight) at the weight docs/closed_loop.md measured.
+constexpr double kSparsityWeight = 3.0;
+ClosedLoopResult run(bool exact, double sparsity_weight = 0.0) {
   ClosedLoopConfig c;
   c.max_frames = 60;
   c.exact_landmarks = exact;
+  c.sparsity_weight = sparsity_weight;
   auto r = run_closed_loop(c);
   EXPECT_TRUE(r.ok()) << r.error().describe();
   if (!r) return {};
-  std::printf("%s landmarks, %d frames (%d with a face): identity %.2f mm; face audio %.3f video %.3f joint %.3f mm; "
+  std::printf("%s landmarks, sparsity weight %.0f, %d frames (%d with a face): identity %.2f mm; face audio %.3f video %.3f joint %.3f mm; "
               "mouth audio %.3f video %.3f joint %.3f mm; video jitter %.3f mm (truth %.3f)\n",
-              exact ? "exact" : "dlib", r->frames, r->frames_with_face, r->identity_mm, r->audio.face, r->video.face,
+              exact ? "exact" : "dlib", sparsity_weight, r->frames, r->frames_with_face, r->identity_mm, r->audio.face, r->video.face,
               r->joint.face, r->audio.mouth, r->video.mouth, r->joint.mouth, r->jitter_mm, r->truth_jitter_mm);
   return *r;
 }
@@ -61,6 +65,15 @@ TEST_F(ClosedLoop, WithAPerfectDetectorJointBeatsVideoBeatsAudio) {
   EXPECT_LT(r.joint.face, r.video.face);
   EXPECT_LT(r.video.face, r.audio.face);
   EXPECT_LT(r.joint.mouth, r.video.mouth);
+
+  // With the sparsity prior in video mode: measured video 0.919 mm (0.90 x without), audio and joint
+  // unchanged (the prior is off with a phoneme term). Joint is then 1% worse than video (0.931): with
+  // exact landmarks the audio path adds nothing the prior does not. Bound: video at most 0.95 x
+  // without; joint and audio as they were.
+  const ClosedLoopResult d = run(true, kSparsityWeight);
+  EXPECT_LE(d.video.face, 0.95 * r.video.face);
+  EXPECT_EQ(d.joint.face, r.joint.face);
+  EXPECT_EQ(d.audio.face, r.audio.face);
 }
 
 TEST_F(ClosedLoop, WithDlibEveryFrameIsTrackedAndJointBeatsVideo) {
@@ -78,6 +91,15 @@ TEST_F(ClosedLoop, WithDlibEveryFrameIsTrackedAndJointBeatsVideo) {
   EXPECT_LE(r.joint.face, 3.41);
   EXPECT_LE(r.joint.face, 0.8 * r.video.face);
   EXPECT_LE(r.joint.mouth, 0.84 * r.video.mouth);
+
+  // With the sparsity prior in video mode: measured video 3.522 mm (0.86 x without), mouth 4.497
+  // (0.88 x); joint and audio unchanged, joint 0.88 x this video. Bounds: video at most 0.9 x without,
+  // joint still below it.
+  const ClosedLoopResult d = run(false, kSparsityWeight);
+  EXPECT_EQ(d.frames_with_face, 60);
+  EXPECT_LE(d.video.face, 0.9 * r.video.face);
+  EXPECT_EQ(d.joint.face, r.joint.face);
+  EXPECT_LT(d.joint.face, d.video.face);
 }
 
 }  // namespace

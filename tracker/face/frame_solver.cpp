@@ -23,7 +23,7 @@ Result<FrameSolver> FrameSolver::create(const FaceModel& model, UserFace face, c
     return Error{ErrorCode::invalid_argument, "the user face is not finite", "frame solver"};
   if (!(camera.focal_px > 0))
     return Error{ErrorCode::invalid_argument, "the camera needs a positive focal length", "frame solver"};
-  if (config.phoneme_weight < 0 || config.smooth_weight < 0 || config.max_rounds < 1 || !(config.tolerance >= 0) ||
+  if (config.phoneme_weight < 0 || config.smooth_weight < 0 || !(config.sparsity_weight >= 0) || config.max_rounds < 1 || !(config.tolerance >= 0) ||
       !(config.landmark_error > 0))
     return Error{ErrorCode::invalid_argument, "negative weights, no rounds or a landmark error that is not positive",
                  "frame solver"};
@@ -134,6 +134,7 @@ Result<FrameState> FrameSolver::solve(const Landmarks68* landmarks, const Eigen:
     qp_options.tolerance = 1e-6;
     const double wp = phoneme_target ? config_.phoneme_weight : 0.0;
     const double ws = config_.smooth_weight;
+    const double w1 = phoneme_target ? 0.0 : config_.sparsity_weight;
     FrameState state = previous;
     if (!landmarks) {
       // Audio mode: the minimiser of w_p |b - t|^2 + w_s |b - b_prev|^2 in the box, per coefficient.
@@ -159,7 +160,8 @@ Result<FrameState> FrameSolver::solve(const Landmarks68* landmarks, const Eigen:
         landmark_precision(face_.neutral, landmarks_, previous.pose, camera_, config_.landmark_error);
     auto energy = [&] {
       const double rms = landmark_rms(shape, state.landmark_vertices, state.pose, camera_, observed);
-      double e = precision * 68.0 * rms * rms + ws * (state.coefficients - previous.coefficients).squaredNorm();
+      double e = precision * 68.0 * rms * rms + ws * (state.coefficients - previous.coefficients).squaredNorm() +
+                 w1 * state.coefficients.sum();
       if (phoneme_target) e += wp * (state.coefficients - *phoneme_target).squaredNorm();
       return e;
     };
@@ -184,6 +186,7 @@ Result<FrameState> FrameSolver::solve(const Landmarks68* landmarks, const Eigen:
         h.diagonal().array() += wp + ws;
         Eigen::VectorXd g = ws * previous.coefficients - precision * (j.transpose() * (r0 - j * state.coefficients));
         if (phoneme_target) g += wp * *phoneme_target;
+        g.array() -= 0.5 * w1;  // w_1 sum(b), halved
         auto report = animation::solve_box_qp(h, g, state.coefficients, lo, hi, qp_options);
         if (!report) throw Exception(report.error());
         update_shape();

@@ -179,7 +179,9 @@ Eigen::VectorXd with_independent_motion(const Eigen::VectorXd& from_audio, doubl
 // audio 0.53 mm, video 2.06 mm, joint 1.22 mm (0.59 of video's); jawOpen off by 0.110 (video) and
 // 0.076 (joint). Audio wins here because the truth is mostly its own output, and video is weak on
 // these renders (ClosedLoopVideo). Bounds: every frame has a face; each mean within 15% of its
-// measured figure; joint at most 0.8 of video (issue 9's goal).
+// measured figure; joint at most 0.8 of video (issue 9's goal). Video with the sparsity prior
+// (FrameSolverConfig::sparsity_weight 3, off by default) measured 1.44 mm, 0.70 of video without it:
+// bound 0.8.
 TEST(ClosedLoopJoint, AudioVideoAndJointOnAFliteUtterance) {
   Scene& s = scene();
   ASSERT_TRUE(s.error.empty()) << s.error;
@@ -210,11 +212,14 @@ TEST(ClosedLoopJoint, AudioVideoAndJointOnAFliteUtterance) {
   auto units = transfer->transfer_units();
   ASSERT_TRUE(units.ok());
   auto solver = FrameSolver::create(s.model, UserFace{fit->neutral, *units}, camera);
-  ASSERT_TRUE(solver.ok());
-  FrameState video_state = solver->start_state(fit->pose), joint_state = video_state;
+  FrameSolverConfig sparse;
+  sparse.sparsity_weight = 3.0;
+  auto with_prior = FrameSolver::create(s.model, UserFace{fit->neutral, *units}, camera, sparse);
+  ASSERT_TRUE(solver.ok() && with_prior.ok());
+  FrameState video_state = solver->start_state(fit->pose), joint_state = video_state, prior_state = video_state;
 
   const double two_pi = 2.0 * std::numbers::pi;
-  double sum_audio = 0, sum_video = 0, sum_joint = 0, sum_jaw_video = 0, sum_jaw_joint = 0;
+  double sum_audio = 0, sum_video = 0, sum_joint = 0, sum_prior = 0, sum_jaw_video = 0, sum_jaw_joint = 0;
   const std::size_t frames = audio->size();
   for (std::size_t i = 0; i < frames; ++i) {
     const double t = (*audio)[i].time_s;
@@ -228,9 +233,11 @@ TEST(ClosedLoopJoint, AudioVideoAndJointOnAFliteUtterance) {
     const Eigen::VectorXd target = animation::phoneme_target(*map, coarticulator->weights(t)).head(46);
     auto video = solver->solve(&lm->points, nullptr, video_state);
     auto joint = solver->solve(&lm->points, &target, joint_state);
-    ASSERT_TRUE(video.ok() && joint.ok());
+    auto prior = with_prior->solve(&lm->points, nullptr, prior_state);
+    ASSERT_TRUE(video.ok() && joint.ok() && prior.ok());
     video_state = *video;
     joint_state = *joint;
+    prior_state = *prior;
     const Eigen::VectorXf shown = s.model.units * truth.cast<float>();
     const double e_audio = field_error_mm(s.model, s.model.units * from_audio.cast<float>(), shown);
     const double e_video = field_error_mm(s.model, *units * video_state.coefficients.cast<float>(), shown);
@@ -238,18 +245,20 @@ TEST(ClosedLoopJoint, AudioVideoAndJointOnAFliteUtterance) {
     sum_audio += e_audio;
     sum_video += e_video;
     sum_joint += e_joint;
+    sum_prior += field_error_mm(s.model, *units * prior_state.coefficients.cast<float>(), shown);
     sum_jaw_video += std::abs(video_state.coefficients[unit("jawOpen")] - truth[unit("jawOpen")]);
     sum_jaw_joint += std::abs(joint_state.coefficients[unit("jawOpen")] - truth[unit("jawOpen")]);
   }
   const double n = double(frames);
   std::printf("\"%s\", %zu frames: expression error audio %.3f mm, video %.3f mm, joint %.3f mm; jawOpen off by "
-              "%.3f (video), %.3f (joint)\n", utterance->text.c_str(), frames, sum_audio / n, sum_video / n,
-              sum_joint / n, sum_jaw_video / n, sum_jaw_joint / n);
+              "%.3f (video), %.3f (joint); video with the sparsity prior %.3f mm\n", utterance->text.c_str(), frames,
+              sum_audio / n, sum_video / n, sum_joint / n, sum_jaw_video / n, sum_jaw_joint / n, sum_prior / n);
   // Deterministic here (seeded speech, lavapipe): 15% above each measured mean.
   EXPECT_LT(sum_audio / n, 0.61);
   EXPECT_LT(sum_video / n, 2.37);
   EXPECT_LT(sum_joint / n, 1.40);
   EXPECT_LE(sum_joint, 0.8 * sum_video);
+  EXPECT_LE(sum_prior, 0.8 * sum_video);
 }
 
 // A tracker with dlib's detector for frames rendered with `camera` (its field of view from the render's).

@@ -230,6 +230,10 @@ TEST(FrameSolver, BadInputIsAnError) {
   no_error.landmark_error = 0;
   EXPECT_EQ(FrameSolver::create(model(), UserFace{model().neutral, model().units}, kCamera, no_error).error().code,
             ErrorCode::invalid_argument);
+  FrameSolverConfig negative_prior;
+  negative_prior.sparsity_weight = -1;
+  EXPECT_EQ(FrameSolver::create(model(), UserFace{model().neutral, model().units}, kCamera, negative_prior).error().code,
+            ErrorCode::invalid_argument);
   const FrameSolver solver = make_solver();
   const FrameState start = solver.start_state(RigidPose{});
   EXPECT_EQ(solver.solve(nullptr, nullptr, start).error().code, ErrorCode::invalid_argument);

@@ -2,6 +2,7 @@
 // The per-frame solve of paper section 4.3: head pose and the 46 unit coefficients of one frame from its
 // landmarks (video), the audio path's coefficients M p^t at its time (audio), or both (joint):
 //   E = E_landmark + w_p |b - M p|^2 + w_s |b - b_prev|^2,   b in [0, 1]^46,
+// plus a sparsity prior w_1 sum(b) where there is no phoneme term (FrameSolverConfig),
 // by coordinate descent between the rigid pose (Gauss-Newton) and the coefficients (the Gauss-Newton
 // model of E in b, a box-constrained quadratic, by persona::animation::solve_box_qp), warm-started
 // from the previous frame. E_landmark counts reprojection errors in the detector's expected error
@@ -28,6 +29,14 @@ struct UserFace {
 struct FrameSolverConfig {
   double phoneme_weight = 15.0;  // the paper's w_p
   double smooth_weight = 10.0;   // the paper's w_s
+  // w_1 of a sparsity prior w_1 sum(b) (the L1 norm on the box, Bouaziz et al. 2013) in frames solved
+  // without a phoneme term (video mode; joint frames past the audio): there the landmarks alone choose
+  // among units that move them alike (brows down and outer brows up, lips funnelled and the lower lip
+  // down), and without a prior the solve mixes antagonists to follow the detector's noise. With a
+  // phoneme term, M p^t is the prior and this term is off. Off by default (the paper's energy): 3 lowers
+  // the closed loop's video error by 12-24% on renders, but lowers the video jaw's agreement with the
+  // speech on GRID's real faces (docs/closed_loop.md), so it waits for real faces with ground truth.
+  double sparsity_weight = 0.0;
   double landmark_error = kDlibLandmarkError;  // sigma of E_landmark, a share of the eye-corner distance
   // Pose / coefficient alternations per frame: until the energy falls by less than `tolerance` (relative)
   // in a round, at most `max_rounds`. Coordinate descent converges slowly here (the pose and the
