@@ -5,7 +5,8 @@
 # tracker/synth:     flite speech with exact phone times, and scoring against them (demo, tests, eval)
 # tracker/video:     frames (files, image sequences, host buffers) -> 68 facial landmarks per frame
 # tracker/face:      landmarks -> identity fit of the face model; user blendshapes by deformation transfer
-foreach(stage audio speech animation synth video face)
+# tracker/batch:     a dialogue library (a manifest of voice lines) -> alignment and animation files, a report
+foreach(stage audio speech animation synth video face batch)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${stage}/CMakeLists.txt)
     add_subdirectory(${stage})
   endif()

@@ -3,6 +3,7 @@
 #include <chrono>
 #include <mutex>
 
+#include <fmt/format.h>
 #include <spdlog/sinks/base_sink.h>
 #include <spdlog/sinks/dist_sink.h>
 #include <spdlog/sinks/stdout_color_sinks.h>
@@ -97,7 +98,8 @@ bool parse_log_level(std::string_view name, LogLevel& out) {
 }
 
 Progress::Progress(std::string_view what, std::size_t total, double min_interval_s)
-    : what_(what), total_(total), min_interval_s_(min_interval_s) {}
+    : what_(what), total_(total), min_interval_s_(min_interval_s),
+      start_s_(std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count()) {}
 
 void Progress::step(std::size_t done) {
   using clock = std::chrono::steady_clock;
@@ -106,7 +108,12 @@ void Progress::step(std::size_t done) {
   bool edge = done == 0 || done == total_;
   if (!edge && now - last_s_ < min_interval_s_) return;
   last_s_ = now;
-  log::info("{}: {}/{}", what_, done, total_);
+  const double elapsed = now - start_s_;
+  if (done == 0 || done >= total_ || elapsed <= 0)
+    log::info("{}: {}/{}{}", what_, done, total_, done > 0 && elapsed > 0 ? fmt::format(" in {:.1f} s", elapsed) : "");
+  else
+    log::info("{}: {}/{}, {:.1f} s, about {:.0f} s left", what_, done, total_, elapsed,
+              elapsed / double(done) * double(total_ - done));
 }
 
 }  // namespace persona

@@ -1,4 +1,4 @@
-foreach(sub audio speech animation synth video face)
+foreach(sub audio speech animation synth video face batch)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${sub}/CMakeLists.txt)
     add_subdirectory(${sub})
   endif()

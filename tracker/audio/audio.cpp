@@ -96,6 +96,20 @@ std::vector<std::int16_t> AudioClip::to_int16(std::size_t begin, std::size_t end
   return out;
 }
 
+Result<double> audio_file_duration(const std::filesystem::path& path) {
+  const std::string where = path.string();
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) return Error{ErrorCode::not_found, "no such audio file", where};
+  if (std::filesystem::is_directory(path, ec))
+    return Error{ErrorCode::invalid_argument, "is a folder, not an audio file", where};
+  SF_INFO info{};
+  std::unique_ptr<SNDFILE, SndfileCloser> file(sf_open(path.c_str(), SFM_READ, &info));
+  if (!file)
+    return Error{ErrorCode::invalid_data, std::string("not a readable audio file (WAV, FLAC, Ogg ...): ") + sf_strerror(nullptr), where};
+  if (info.samplerate <= 0 || info.frames <= 0) return Error{ErrorCode::invalid_data, "the file holds no samples", where};
+  return double(info.frames) / double(info.samplerate);
+}
+
 Result<AudioClip> load_audio(const std::filesystem::path& path) {
   return capture([&]() -> AudioClip {
     const std::string where = path.string();

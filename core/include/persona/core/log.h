@@ -29,7 +29,9 @@ template <class... A> void error(spdlog::format_string_t<A...> f, A&&... a) { lo
 }  // namespace log
 
 // Progress of long work ("aligning 3/12 utterances"): one line per step at info level, throttled
-// so that a long loop logs at most every `min_interval_s` seconds, always the first and last step.
+// so that a long loop logs at most every `min_interval_s` seconds, always the first and last step;
+// past the first step, with the time since construction and an estimate of the time left (at the
+// mean rate so far).
 class Progress {
  public:
   Progress(std::string_view what, std::size_t total, double min_interval_s = 1.0);
@@ -39,6 +41,7 @@ class Progress {
   std::size_t total_;
   double min_interval_s_;
   double last_s_ = -1e9;
+  double start_s_ = 0;
 };
 
 }  // namespace persona

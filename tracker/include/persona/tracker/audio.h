@@ -34,6 +34,10 @@ struct AudioClip {
 // not audio, no samples).
 Result<AudioClip> load_audio(const std::filesystem::path& path);
 
+// A file's duration in seconds from its header alone (nothing decoded), with load_audio's errors for a
+// file it cannot open.
+Result<double> audio_file_duration(const std::filesystem::path& path);
+
 // The first audio stream of a video file (mp4, mpg, avi, webm ...: anything libavformat opens), decoded
 // with libavcodec and converted like load_audio. Its time 0 is the video stream's: a track that starts
 // later is preceded by silence, one that starts earlier loses its head. Errors: not_found (no such
