@@ -9,4 +9,9 @@ if(TARGET persona)
   add_test(NAME cli_batch_exit_codes
     COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/cli_batch_test.sh $<TARGET_FILE:persona> ${CMAKE_CURRENT_BINARY_DIR}/cli-batch)
   set_tests_properties(cli_batch_exit_codes PROPERTIES LABELS cpu)
+  # Past one machine: a single-node Slurm on localhost runs a 4-shard array (samples/slurm/).
+  add_test(NAME slurm_array_batch
+    COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/slurm_test.sh $<TARGET_FILE:persona> ${PROJECT_SOURCE_DIR}/samples/slurm/submit.sh
+            ${CMAKE_CURRENT_BINARY_DIR}/slurm)
+  set_tests_properties(slurm_array_batch PROPERTIES LABELS cpu TIMEOUT 300)
 endif()
