@@ -166,7 +166,6 @@ struct Decoders {
 struct SpeechEngine::Impl {
   SpeechConfig cfg;
   fs::path dir;
-  Lexicon lexicon;
   std::mutex mutex;
   std::vector<std::unique_ptr<Decoders>> idle;
   bool internal_ok = false;
@@ -181,6 +180,10 @@ struct SpeechEngine::Impl {
   }
 
   std::unique_ptr<Decoders> make_decoders() {
+    const auto t0 = std::chrono::steady_clock::now();
+    auto ms_since = [](std::chrono::steady_clock::time_point t) {
+      return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t).count();
+    };
     auto d = std::make_unique<Decoders>();
     auto args = base_args();
     // Context-independent phone loop: ~100x faster than the triphone one (0.04 vs 5 x real time here).
@@ -198,6 +201,7 @@ struct SpeechEngine::Impl {
       std::string w = "ph-" + lower(std::string(kPhoneNames[i]));
       if (!ps_lookup_word(ps, w.c_str())) ps_add_word(ps, w.c_str(), std::string(kPhoneNames[i]).c_str(), FALSE);
     }
+    const double aligner_ms = ms_since(t0);
     if (cfg.internal_alignment) {
       // The word grammar only places silences and picks variants before the exact state alignment:
       // scores on every other frame (-ds 2) and from 4 Gaussians halve its cost at no measured loss.
@@ -209,6 +213,8 @@ struct SpeechEngine::Impl {
       d->internal_ok = in::check_layout(ps, why);
       if (!d->internal_ok) log::warn("PocketSphinx internal alignment unavailable ({}); using the grammar route", why);
     }
+    log::debug("speech: decoders made in {:.0f} ms (aligner {:.0f}, grammar {:.0f})", ms_since(t0), aligner_ms,
+               ms_since(t0) - aligner_ms);
     return d;
   }
 
@@ -318,9 +324,10 @@ struct SpeechEngine::Impl {
           }
         }
       } else {
-        Pronunciation p = lexicon.pronounce(w);
-        if (p.phones.empty()) continue;
-        sw.phones = p.phones;
+        // Not in cmudict (the decoders' dictionary): flite's lexicon and letter-to-sound rules.
+        std::vector<std::string> phones = flite_pronounce(w);
+        if (phones.empty()) continue;
+        sw.phones = std::move(phones);
         // Our own entry name, so that it cannot collide with cmudict (the same word always gets the
         // same letter-to-sound pronunciation, so the name is enough).
         sw.dict = "persona-lts-" + w;
@@ -1247,9 +1254,9 @@ Result<SpeechEngine> SpeechEngine::create(SpeechConfig config) {
     }
     if (config.max_utterance_s < 2.0 || config.max_utterance_s > 300.0)
       fail(ErrorCode::invalid_argument, "max_utterance_s must be in [2, 300]");
-    auto lex = Lexicon::load(impl->dir / "cmudict-en-us.dict");
-    if (!lex) throw Exception(lex.error());
-    impl->lexicon = std::move(lex.value());
+    // cmudict is read by the decoders (-dict); a word it lacks goes to flite (prepare()). A copy of
+    // it of our own was half a second of every process's start-up and answered nothing the decoders'
+    // dictionary does not.
     auto d = impl->make_decoders();
     impl->internal_ok = d->internal_ok;
     impl->give(std::move(d));
