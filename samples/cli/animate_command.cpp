@@ -33,11 +33,6 @@ struct AnimateOptions {
   double w_smooth = 10.0;
 };
 
-int fail_with(const Error& e) {
-  log::error("{}", e.describe());
-  return exit_code_for(e);
-}
-
 // Phones from the audio through the speech stage; the duration is the audio's.
 Result<Alignment> align_audio(const AnimateOptions& o, double& duration) {
   return align_speech(SpeechRequest{o.audio, o.text, o.text_file, o.mode, o.speaker}, "animate", duration);

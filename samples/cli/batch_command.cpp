@@ -28,11 +28,6 @@ struct BatchOptions {
   std::string out;
 };
 
-int fail_with(const Error& e) {
-  log::error("{}", e.describe());
-  return exit_code_for(e);
-}
-
 int write_outputs(const batch::BatchReport& report, const std::string& json_file) {
   if (auto w = batch::write_report(report, json_file); !w) return fail_with(w.error());
   std::string md_file = json_file;

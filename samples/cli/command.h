@@ -31,6 +31,8 @@ struct Registrar {
 
 // Maps an Error to an exit code (not_found, e.g. a missing file or model -> kMissingFile, else kFailed).
 int exit_code_for(const Error& e);
+// Logs the error (what and where) and returns its exit code.
+int fail_with(const Error& e);
 
 }  // namespace persona::cli
 

@@ -17,6 +17,11 @@ int exit_code_for(const Error& e) {
   return (e.code == ErrorCode::not_found) ? kMissingFile : kFailed;
 }
 
+int fail_with(const Error& e) {
+  log::error("{}", e.describe());
+  return exit_code_for(e);
+}
+
 }  // namespace persona::cli
 
 int main(int argc, char** argv) {

@@ -48,11 +48,6 @@ struct TrackOptions {
   std::vector<double> neutral_at;  // seconds of the frames to fit the face on (empty: the first face)
 };
 
-int fail_with(const Error& e) {
-  log::error("{}", e.describe());
-  return exit_code_for(e);
-}
-
 // A WAV file of the speech for ffmpeg to mux, removed when done.
 class TemporaryWav {
  public:

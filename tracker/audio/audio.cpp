@@ -96,40 +96,44 @@ std::vector<std::int16_t> AudioClip::to_int16(std::size_t begin, std::size_t end
   return out;
 }
 
-Result<double> audio_file_duration(const std::filesystem::path& path) {
+namespace {
+
+// Opens an audio file for reading with every check its header allows (what load_audio and
+// audio_file_duration both need); throws persona::Exception with what and where.
+std::unique_ptr<SNDFILE, SndfileCloser> open_audio_file(const std::filesystem::path& path, SF_INFO& info) {
   const std::string where = path.string();
   std::error_code ec;
-  if (!std::filesystem::exists(path, ec)) return Error{ErrorCode::not_found, "no such audio file", where};
-  if (std::filesystem::is_directory(path, ec))
-    return Error{ErrorCode::invalid_argument, "is a folder, not an audio file", where};
-  SF_INFO info{};
+  if (!std::filesystem::exists(path, ec)) fail(ErrorCode::not_found, "no such audio file", where);
+  if (std::filesystem::is_directory(path, ec)) fail(ErrorCode::invalid_argument, "is a folder, not an audio file", where);
+  auto size = std::filesystem::file_size(path, ec);
+  if (ec) fail(ErrorCode::io, "cannot read file size: " + ec.message(), where);
+  if (size == 0) fail(ErrorCode::invalid_data, "the file is empty", where);
+  info = SF_INFO{};
   std::unique_ptr<SNDFILE, SndfileCloser> file(sf_open(path.c_str(), SFM_READ, &info));
   if (!file)
-    return Error{ErrorCode::invalid_data, std::string("not a readable audio file (WAV, FLAC, Ogg ...): ") + sf_strerror(nullptr), where};
-  if (info.samplerate <= 0 || info.frames <= 0) return Error{ErrorCode::invalid_data, "the file holds no samples", where};
-  return double(info.frames) / double(info.samplerate);
+    fail(ErrorCode::invalid_data, std::string("not a readable audio file (WAV, FLAC, Ogg ...): ") + sf_strerror(nullptr), where);
+  if (info.channels <= 0 || info.samplerate <= 0) fail(ErrorCode::invalid_data, "bad channel count or rate", where);
+  if (info.frames <= 0) fail(ErrorCode::invalid_data, "the file holds no samples", where);
+  if (info.samplerate < 4000 || info.samplerate > 768000)
+    fail(ErrorCode::unsupported, "sample rate " + std::to_string(info.samplerate) + " Hz is out of range", where);
+  return file;
+}
+
+}  // namespace
+
+Result<double> audio_file_duration(const std::filesystem::path& path) {
+  return capture([&] {
+    SF_INFO info;
+    open_audio_file(path, info);
+    return double(info.frames) / double(info.samplerate);
+  });
 }
 
 Result<AudioClip> load_audio(const std::filesystem::path& path) {
   return capture([&]() -> AudioClip {
     const std::string where = path.string();
-    std::error_code ec;
-    if (!std::filesystem::exists(path, ec)) fail(ErrorCode::not_found, "no such audio file", where);
-    if (std::filesystem::is_directory(path, ec)) fail(ErrorCode::invalid_argument, "is a folder, not an audio file", where);
-    auto size = std::filesystem::file_size(path, ec);
-    if (ec) fail(ErrorCode::io, "cannot read file size: " + ec.message(), where);
-    if (size == 0) fail(ErrorCode::invalid_data, "the file is empty", where);
-
-    SF_INFO info{};
-    std::unique_ptr<SNDFILE, SndfileCloser> file(sf_open(path.c_str(), SFM_READ, &info));
-    if (!file) {
-      fail(ErrorCode::invalid_data,
-           std::string("not a readable audio file (WAV, FLAC, Ogg ...): ") + sf_strerror(nullptr), where);
-    }
-    if (info.channels <= 0 || info.samplerate <= 0) fail(ErrorCode::invalid_data, "bad channel count or rate", where);
-    if (info.frames <= 0) fail(ErrorCode::invalid_data, "the file holds no samples", where);
-    if (info.samplerate < 4000 || info.samplerate > 768000)
-      fail(ErrorCode::unsupported, "sample rate " + std::to_string(info.samplerate) + " Hz is out of range", where);
+    SF_INFO info;
+    auto file = open_audio_file(path, info);
     // Scale integer files to [-1, 1) and float files as they are.
     sf_command(file.get(), SFC_SET_NORM_FLOAT, nullptr, SF_TRUE);
 

@@ -92,6 +92,7 @@ std::optional<Provenance> read_provenance(const fs::path& alignment_file) {
 }
 
 constexpr const char* kStatusNames[] = {"ok", "skipped", "script_mismatch", "error"};
+constexpr const char* kMismatch = "the script does not match the audio; the phones come from recognition";
 
 }  // namespace
 
@@ -240,7 +241,7 @@ LineResult process_line(const ManifestLine& line, const BatchConfig& config,
       auto d = audio_file_duration(line.audio);
       r.audio_s = d ? *d : 0.0;
       if (made_from->status == to_string(LineStatus::script_mismatch))
-        return done(LineStatus::script_mismatch, "(an earlier run) the script does not match the audio; the phones come from recognition");
+        return done(LineStatus::script_mismatch, std::string("(an earlier run) ") + kMismatch);
       return done(LineStatus::skipped, "outputs complete, newer than the audio, from the same script");
     }
   }
@@ -256,7 +257,7 @@ LineResult process_line(const ManifestLine& line, const BatchConfig& config,
       alignment = engine.align_transcript(*clip, line.script, &report);
       if (alignment && report.used_recognition) {
         status = LineStatus::script_mismatch;
-        message = "the script does not match the audio; the phones come from recognition";
+        message = kMismatch;
       } else if (alignment && !report.lts_words.empty()) {
         std::string words;
         for (const auto& w : report.lts_words) words += (words.empty() ? "" : ", ") + w;
@@ -345,8 +346,8 @@ Result<BatchReport> run_batch(const Manifest& manifest, const std::vector<std::s
       const ManifestLine& line = manifest.lines[selected[k]];
       report.lines[k] = process_line(line, config, *map, *engine);
       const LineResult& r = report.lines[k];
-      if (r.status == LineStatus::error) log::warn("batch: line {} ({}): {}", r.line, r.id, r.message);
-      else if (r.status == LineStatus::script_mismatch) log::warn("batch: line {} ({}): {}", r.line, r.id, r.message);
+      if (r.status == LineStatus::error || r.status == LineStatus::script_mismatch)
+        log::warn("batch: line {} ({}): {}", r.line, r.id, r.message);
       const std::size_t n = ++done;
       std::lock_guard lock(mutex);
       if (progress) progress(n, selected.size());

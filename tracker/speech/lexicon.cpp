@@ -21,45 +21,24 @@ std::size_t Lexicon::size() const { return words_ ? words_->size() : 0; }
 
 Result<Lexicon> Lexicon::load(const std::filesystem::path& cmudict) {
   return capture([&]() -> Lexicon {
-    // Read whole and split in place: a stream per line and phone_index per phone made this a third of
-    // a process's start-up (about 0.5 s for cmudict's 135,000 lines).
-    std::ifstream in(cmudict, std::ios::binary);
+    std::ifstream in(cmudict);
     if (!in) fail(ErrorCode::not_found, "cannot open the pronunciation dictionary", cmudict.string());
-    std::ostringstream ss;
-    ss << in.rdbuf();
-    const std::string text = ss.str();
-    // cmudict's phones carry stress digits (AH0): the name without them, upper case, to its index.
-    std::unordered_map<std::string, std::size_t> index;
-    for (std::size_t i = 0; i < kNumPhones; ++i) index.emplace(std::string(kPhoneNames[i]), i);
     auto words = std::make_shared<Words>();
     words->reserve(140000);
-    auto is_space = [](char c) { return c == ' ' || c == '\t' || c == '\r'; };
-    std::size_t pos = 0;
-    while (pos < text.size()) {
-      std::size_t end = text.find('\n', pos);
-      if (end == std::string::npos) end = text.size();
-      const std::string_view line(text.data() + pos, end - pos);
-      pos = end + 1;
+    std::string line;
+    while (std::getline(in, line)) {
       if (line.empty() || line[0] == '#' || line[0] == ';') continue;
-      std::size_t i = 0;
-      while (i < line.size() && !is_space(line[i])) ++i;
-      const std::string_view word = line.substr(0, i);
-      if (word.empty() || word.find('(') != std::string_view::npos) continue;  // alternates: the first is used
+      std::istringstream ls(line);
+      std::string w;
+      ls >> w;
+      if (w.find('(') != std::string::npos) continue;  // alternates: the first pronunciation is used
       std::vector<std::string> phones;
       std::string p;
-      while (i < line.size()) {
-        while (i < line.size() && is_space(line[i])) ++i;
-        if (i < line.size() && line[i] == '#') break;  // a comment after the pronunciation
-        p.clear();
-        while (i < line.size() && !is_space(line[i])) {
-          const char c = line[i++];
-          if (!std::isdigit(static_cast<unsigned char>(c))) p += static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
-        }
-        if (p.empty()) continue;
-        auto found = index.find(p);
-        if (found != index.end()) phones.emplace_back(kPhoneNames[found->second]);
+      while (ls >> p) {
+        auto idx = phone_index(p);
+        if (idx && *idx != kSilence) phones.emplace_back(kPhoneNames[*idx]);
       }
-      if (!phones.empty()) words->emplace(std::string(word), std::move(phones));
+      if (!phones.empty()) words->emplace(std::move(w), std::move(phones));
     }
     if (words->empty()) fail(ErrorCode::invalid_data, "the pronunciation dictionary is empty", cmudict.string());
     Lexicon lex;

@@ -183,10 +183,10 @@ class DlibLandmarkDetector final : public LandmarkDetector {
     out.box = tracking_box(previous_);
     out.points = predict(out.box);
     const FaceBox fitted = tracking_box(out.points);
-    ++since_check_;
+    const bool due = ++since_check_ >= config_.check_every;
     const float steady = iou(out.box, fitted);
-    const float same = correlation(patch(fitted), reference_patch_);
-    if (since_check_ < config_.check_every && steady >= kSteadyOverlap && same >= kSameFaceCorrelation) {
+    const float same = due ? 0.0f : correlation(patch(fitted), reference_patch_);  // not needed when due
+    if (!due && steady >= kSteadyOverlap && same >= kSameFaceCorrelation) {
       out.confidence = checked_confidence_;
       out.mode = LandmarkMode::tracked;
       previous_ = out.points;
