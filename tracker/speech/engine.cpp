@@ -1,4 +1,5 @@
 // The three modes on top of PocketSphinx; one set of decoders per thread, reused.
+#include <sphinxbase/bitvec.h>
 #include <sphinxbase/ckd_alloc.h>
 #include <sphinxbase/err.h>
 #include <sphinxbase/fe.h>
@@ -11,6 +12,7 @@
 #include <cmath>
 #include <cstdarg>
 #include <cstdlib>
+#include <limits>
 #include <mutex>
 #include <optional>
 #include <thread>
@@ -21,7 +23,9 @@
 #include "persona/core/log.h"
 #include "adaptation.h"
 #include "persona/tracker/speech.h"
+#include "cmudict.h"
 #include "ps_internal.h"
+#include "state_align.h"
 
 namespace persona {
 namespace in = speech::internal;
@@ -39,6 +43,8 @@ const char* const kPhoneSearch = "persona-phones";
 // 20 s / 3 s, 86.8% at 30 s / 5 s.
 constexpr double kWindowS = 20.0;
 constexpr double kPieceS = 3.0;
+// State alignment: a word's phones are searched within this much of the word grammar's span.
+constexpr double kBandS = 0.3;
 // Speaker learning: frames of pseudo-data at "no change" that shrink a transform learned from
 // little speech (a line is ~300 frames).
 constexpr double kSpeakerPriorFrames = 200.0;
@@ -98,6 +104,12 @@ PsPtr make_decoder(const std::vector<std::string>& args) {
   return ps;
 }
 
+bool has_word(ps_decoder_t* ps, const std::string& word) {
+  char* phones = ps_lookup_word(ps, word.c_str());
+  std::free(phones);
+  return phones != nullptr;
+}
+
 std::string strip_variant(std::string w) {
   auto p = w.find('(');
   if (p != std::string::npos) w.resize(p);
@@ -107,6 +119,20 @@ std::string strip_variant(std::string w) {
 bool is_filler(std::string_view w) {
   return w.empty() || w.front() == '<' || w.front() == '[' || w.front() == '+' || w == "(NULL)";
 }
+
+// Milliseconds since the last lap (or since made).
+class Stopwatch {
+ public:
+  double lap_ms() {
+    const auto now = std::chrono::steady_clock::now();
+    const double ms = std::chrono::duration<double, std::milli>(now - last_).count();
+    last_ = now;
+    return ms;
+  }
+
+ private:
+  std::chrono::steady_clock::time_point last_ = std::chrono::steady_clock::now();
+};
 
 // One decoded utterance in its own frames.
 struct Piece {
@@ -172,10 +198,13 @@ struct SpeechEngine::Impl {
   std::once_flag codebooks_once;
   std::optional<speech::GaussianCodebooks> gaussians;  // for speaker adaptation (loaded on first use)
   std::atomic<unsigned> transform_files{0};
+  std::optional<speech::CmuDict> cmudict;  // the aligning decoders' words come from it
   std::string speaker;  // set_speaker's transform ("": speaker-independent); under `mutex`
 
-  std::vector<std::string> base_args() const {
-    return {"-hmm", (dir / "en-us").string(), "-dict", (dir / "cmudict-en-us.dict").string(),
+  // `full_dictionary`: all of cmudict as the decoder's dictionary (the recogniser needs its LM's
+  // words); else none, and each script's words are added as they are met (ensure_word).
+  std::vector<std::string> base_args(bool full_dictionary) const {
+    return {"-hmm", (dir / "en-us").string(), "-dict", full_dictionary ? (dir / "cmudict-en-us.dict").string() : "/dev/null",
             "-samprate", "16000", "-remove_silence", "no", "-backtrace", "no"};
   }
 
@@ -185,7 +214,7 @@ struct SpeechEngine::Impl {
       return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t).count();
     };
     auto d = std::make_unique<Decoders>();
-    auto args = base_args();
+    auto args = base_args(false);
     // Context-independent phone loop: ~100x faster than the triphone one (0.04 vs 5 x real time here).
     // -topn 8: more Gaussians per frame than the default 4 sharpen the boundaries (measured).
     // -lw 1: a light phone LM gives the fewest phone errors in free phone decoding (measured).
@@ -199,13 +228,13 @@ struct SpeechEngine::Impl {
     // One-phone words for the public grammar route.
     for (std::size_t i = 0; i < kNumPhones; ++i) {
       std::string w = "ph-" + lower(std::string(kPhoneNames[i]));
-      if (!ps_lookup_word(ps, w.c_str())) ps_add_word(ps, w.c_str(), std::string(kPhoneNames[i]).c_str(), FALSE);
+      if (!has_word(ps, w)) ps_add_word(ps, w.c_str(), std::string(kPhoneNames[i]).c_str(), FALSE);
     }
     const double aligner_ms = ms_since(t0);
     if (cfg.internal_alignment) {
       // The word grammar only places silences and picks variants before the exact state alignment:
       // scores on every other frame (-ds 2) and from 4 Gaussians halve its cost at no measured loss.
-      auto gargs = base_args();
+      auto gargs = base_args(false);
       gargs.insert(gargs.end(), {"-fsgusealtpron", "no", "-ds", "2", "-topn", "4", "-bestpath", "no"});
       gargs.insert(gargs.end(), cfg.aligner_args.begin(), cfg.aligner_args.end());
       d->grammar = make_decoder(gargs);
@@ -267,7 +296,7 @@ struct SpeechEngine::Impl {
 
   ps_decoder_t* recognizer(Decoders& d) {
     if (!d.recognizer) {
-      auto args = base_args();
+      auto args = base_args(true);
       auto num = [](double v) { return fmt::format("{:g}", v); };
       args.insert(args.end(), {"-lm", (dir / "en-us.lm.bin").string(), "-lw", num(cfg.lm_weight), "-beam",
                                num(cfg.beam), "-wbeam", num(cfg.wbeam), "-wip", num(cfg.word_insertion_penalty),
@@ -282,38 +311,39 @@ struct SpeechEngine::Impl {
     return d.recognizer.get();
   }
 
-  // Adds `name` with pronunciation `phones` to the decoders' dictionaries unless there.
+  // Adds `name` with pronunciation `phones` to the aligning decoders' dictionaries unless there; a
+  // variant ("word(2)") after its base word, which PocketSphinx wants first (cmudict's).
   void ensure_word(Decoders& d, const std::string& name, const std::string& phones) {
+    const std::string base = strip_variant(name);
     for (ps_decoder_t* ps : {d.aligner.get(), d.grammar.get()}) {
-      if (!ps) continue;
-      char* have = ps_lookup_word(ps, name.c_str());
-      if (have) std::free(have);
-      else if (ps_add_word(ps, name.c_str(), phones.c_str(), FALSE) < 0)
+      if (!ps || has_word(ps, name)) continue;
+      if (base != name && !has_word(ps, base)) {
+        const auto base_phones = cmudict->find(base);
+        if (!base_phones || ps_add_word(ps, base.c_str(), std::string(*base_phones).c_str(), FALSE) < 0)
+          fail(ErrorCode::internal, "cannot add a pronunciation for '" + base + "'");
+      }
+      if (ps_add_word(ps, name.c_str(), phones.c_str(), FALSE) < 0)
         fail(ErrorCode::internal, "cannot add a pronunciation for '" + name + "'");
     }
   }
 
-  // Pronunciation of each script word, adding letter-to-sound words to the aligner's dictionary.
+  // Pronunciation of each script word (cmudict's entries, else flite's), added to the aligning
+  // decoders' dictionaries with its variants.
   std::vector<ScriptWord> prepare(Decoders& d, const std::vector<std::string>& words, AlignReport* report) {
     std::vector<ScriptWord> out;
-    ps_decoder_t* ps = d.aligner.get();
     for (const auto& w : words) {
       ScriptWord sw;
       sw.text = w;
-      char* pron = ps_lookup_word(ps, w.c_str());
-      if (pron) {
+      const auto entries = cmudict->variants(w);
+      if (!entries.empty()) {
         sw.dict = w;
-        for (auto& p : split_ws(pron)) sw.phones.push_back(p);
-        std::free(pron);
-        std::vector<std::vector<std::string>> seen{sw.phones};
-        for (int k = 2;; ++k) {  // cmudict's variants: word(2), word(3), ...
-          std::string alt = fmt::format("{}({})", w, k);
-          char* ap = ps_lookup_word(ps, alt.c_str());
-          if (!ap) break;
-          seen.push_back(split_ws(ap));
-          std::free(ap);
-          sw.alts.push_back(alt);
+        std::vector<std::vector<std::string>> seen;
+        for (const auto& [name, phones] : entries) {
+          ensure_word(d, name, std::string(phones));
+          seen.push_back(split_ws(std::string(phones)));
+          if (name != w) sw.alts.push_back(name);  // cmudict's variants: word(2), word(3), ...
         }
+        sw.phones = seen.front();
         if (cfg.flite_variants) {
           // flite's lexicon as one more variant where it differs from all of cmudict's.
           auto fp = flite_pronounce(w);
@@ -324,7 +354,7 @@ struct SpeechEngine::Impl {
           }
         }
       } else {
-        // Not in cmudict (the decoders' dictionary): flite's lexicon and letter-to-sound rules.
+        // Not in cmudict: flite's lexicon and letter-to-sound rules.
         std::vector<std::string> phones = flite_pronounce(w);
         if (phones.empty()) continue;
         sw.phones = std::move(phones);
@@ -505,94 +535,149 @@ struct SpeechEngine::Impl {
     return done == words.size();  // fewer: the grammar did not fit
   }
 
-  // Internal route: PocketSphinx's state alignment (cross-word triphones, exact Viterbi).
+  // Internal route: Viterbi state alignment of the script's cross-word triphones (ChainAligner) on
+  // PocketSphinx's senone scores. `spans` (the word grammar's word times, when given) bound the
+  // frames each word's phones may take, so that a frame scores only the phones near it; a path
+  // the bounds do not let through is searched again without them.
   // `frame_codebook`: also each frame's base phone (the PTM codebook its state scores from), -1 in silence.
   bool align_states(Decoders& d, const std::vector<ScriptWord>& words, const std::vector<bool>& sil_before,
-                    const std::vector<int16_t>& pcm, Piece& out, int64_t& score,
-                    std::vector<int>* frame_codebook = nullptr) {
+                    const std::vector<int16_t>& pcm, Piece& out, std::vector<int>* frame_codebook = nullptr,
+                    const std::vector<TimedWord>* spans = nullptr) {
     auto* dl = reinterpret_cast<in::ps_decoder_t_layout*>(d.aligner.get());
-    auto* acmod = reinterpret_cast<in::acmod_t*>(dl->acmod);
-    struct Item { int word; std::size_t n; };  // word index, or -1 for silence
+    struct Item {
+      int word;         // word index, or -1 for a silence
+      std::size_t n;    // phones
+      std::size_t gap;  // a silence's place: before word `gap`
+    };
     std::vector<Item> seq;
     in::ps_alignment_s* al = in::ps_alignment_init(dl->d2p);
     if (!al) return false;
-    auto add = [&](const std::string& dict, int word, std::size_t n) {
+    auto add = [&](const std::string& dict, Item item) {
       int32_t wid = in::dict_wordid(dl->dict, dict.c_str());
       if (wid < 0) return false;
       in::ps_alignment_add_word(al, wid, 0);
-      seq.push_back({word, n});
+      seq.push_back(item);
       return true;
     };
     bool ok = true;
     for (std::size_t k = 0; k <= words.size() && ok; ++k) {
-      if (sil_before[k]) ok = add("<sil>", -1, 1);
-      if (k < words.size() && ok) ok = add(words[k].dict, static_cast<int>(k), words[k].phones.size());
+      if (sil_before[k]) ok = add("<sil>", {-1, 1, k});
+      if (k < words.size() && ok) ok = add(words[k].dict, {static_cast<int>(k), words[k].phones.size(), k});
     }
     std::size_t want = 0;
     for (auto& s : seq) want += s.n;
     ok = ok && in::ps_alignment_populate(al) == 0 && static_cast<std::size_t>(in::ps_alignment_n_phones(al)) == want;
-    auto* alv = reinterpret_cast<in::ps_alignment_t*>(al);
-    in::ps_search_s* search = ok ? in::state_align_search_init("persona-state-align", dl->config, dl->acmod, al) : nullptr;
-    auto* sv = reinterpret_cast<in::ps_search_t*>(search);
-    if (search) {
-      // The previous search's active senones would otherwise stay on and be scored every frame.
-      in::acmod_clear_active(dl->acmod);
-      ok = start_stream(d.aligner.get(), pcm) && in::acmod_start_utt(dl->acmod) >= 0 && sv->vt->start(search) >= 0;
-      const int16_t* ptr = pcm.data();
-      std::size_t n = pcm.size();
-      while (ok && in::acmod_process_raw(dl->acmod, &ptr, &n, TRUE) > 0) {
-        while (acmod->n_feat_frame > 0) {
-          sv->vt->step(search, acmod->output_frame);
-          in::acmod_advance(dl->acmod);
-        }
-      }
-      in::acmod_end_utt(dl->acmod);
-      ok = ok && sv->vt->finish(search) >= 0;
-    }
+    const auto* alv = reinterpret_cast<const in::ps_alignment_t*>(al);
+    // The chain: each phone's senones and transition matrix, and the item (word or silence) it is of.
+    std::vector<speech::ChainPhone> chain;
+    std::vector<std::size_t> item_of;
+    std::vector<int> cipid;
+    const auto* tm = static_cast<const in::tmat_t*>(reinterpret_cast<in::acmod_t*>(dl->acmod)->tmat);
     if (ok) {
-      // Read the phones back, checking that they tile the utterance.
-      std::vector<TimedPhone> phones;
-      std::vector<TimedWord> tw;
-      int expect = 0;
-      score = 0;
-      std::size_t pi = 0;
-      for (std::size_t i = 0; i < seq.size() && ok; ++i) {
-        const auto& went = alv->word.seq[i];
-        score += went.score;
-        for (std::size_t j = 0; j < seq[i].n; ++j, ++pi) {
-          const auto& pe = alv->sseq.seq[pi];
-          if (pe.start != expect || pe.duration <= 0 || pe.parent != i) {
-            ok = false;
-            break;
-          }
-          expect = pe.start + pe.duration;
-          if (seq[i].word >= 0)
-            phones.push_back({words[static_cast<std::size_t>(seq[i].word)].phones[j], pe.start * kFrame,
-                              (pe.start + pe.duration) * kFrame});
-        }
-        if (ok && seq[i].word >= 0)
-          tw.push_back({words[static_cast<std::size_t>(seq[i].word)].text, went.start * kFrame,
-                        (went.start + went.duration) * kFrame, 1.0});
+      chain.resize(alv->sseq.n_ent);
+      for (std::size_t k = 0; k < alv->state.n_ent; ++k) {
+        const auto& st = alv->state.seq[k];
+        ok = ok && st.parent < chain.size();
+        if (ok) chain[st.parent].senones.push_back(st.id.senid);
       }
-      if (ok) {
-        out.phones = std::move(phones);
-        out.words = std::move(tw);
-      }
-      if (ok && frame_codebook) {
-        frame_codebook->assign(static_cast<std::size_t>(expect), -1);
-        for (std::size_t k = 0; k < alv->state.n_ent; ++k) {
-          const auto& st = alv->state.seq[k];
-          if (st.parent >= alv->sseq.n_ent) continue;
-          const auto& ph = alv->sseq.seq[st.parent];
-          if (ph.parent >= seq.size() || seq[ph.parent].word < 0) continue;  // silence
-          for (int f = st.start; f < st.start + st.duration && f < expect; ++f)
-            if (f >= 0) (*frame_codebook)[static_cast<std::size_t>(f)] = ph.id.pid.cipid;
-        }
+      for (std::size_t i = 0; ok && i < chain.size(); ++i) {
+        const auto& ph = alv->sseq.seq[i];
+        const auto n = static_cast<int>(chain[i].senones.size());
+        ok = ph.parent < seq.size() && ph.id.pid.tmatid < tm->n_tmat && n == tm->n_state;
+        for (int from = 0; ok && from < n; ++from)
+          for (int to = 0; to <= n; ++to) chain[i].tp.push_back(tm->tp[ph.id.pid.tmatid][from][to]);
+        item_of.push_back(ph.parent);
+        cipid.push_back(ph.id.pid.cipid);
       }
     }
-    if (search) sv->vt->free(search);
     in::ps_alignment_free(al);
-    return ok;
+    if (!ok) return false;
+    // Bounds from the word grammar's spans: a word's phones within kBandS of its span, a silence
+    // within kBandS of the gap it fills.
+    if (spans && spans->size() == words.size()) {
+      const auto frame = [](double t) { return static_cast<int>(std::lround(t / kFrame)); };
+      const int margin = frame(kBandS);
+      for (std::size_t i = 0; i < chain.size(); ++i) {
+        const Item& it = seq[item_of[i]];
+        int b = 0, e = std::numeric_limits<int>::max();
+        if (it.word >= 0) {
+          b = frame((*spans)[static_cast<std::size_t>(it.word)].start);
+          e = frame((*spans)[static_cast<std::size_t>(it.word)].end);
+        } else {
+          // The silence before word k: from the end of word k - 1 to the start of word k.
+          const std::size_t k = it.gap;
+          if (k > 0) b = frame((*spans)[k - 1].end);
+          if (k < words.size()) e = frame((*spans)[k].start);
+        }
+        chain[i].first_frame = std::max(0, b - margin);
+        chain[i].last_frame = e == std::numeric_limits<int>::max() ? e : e + margin;
+      }
+    }
+    std::vector<int> start;
+    int n_frames = 0;
+    if (!viterbi(d, chain, pcm, start, n_frames)) {
+      if (!spans) return false;
+      log::debug("state alignment: the word grammar's bounds let no path through; searching without them");
+      for (auto& c : chain) {
+        c.first_frame = 0;
+        c.last_frame = std::numeric_limits<int>::max();
+      }
+      if (!viterbi(d, chain, pcm, start, n_frames)) return false;
+    }
+    // Phones and words back from the chain's phone starts (they tile the utterance).
+    out.phones.clear();
+    out.words.clear();
+    if (frame_codebook) frame_codebook->assign(static_cast<std::size_t>(n_frames), -1);
+    std::size_t i = 0;
+    for (std::size_t item = 0; item < seq.size(); ++item) {
+      const std::size_t first = i;
+      for (std::size_t j = 0; j < seq[item].n; ++j, ++i) {
+        const int b = start[i], e = i + 1 < start.size() ? start[i + 1] : n_frames;
+        if (seq[item].word < 0) continue;
+        out.phones.push_back({words[static_cast<std::size_t>(seq[item].word)].phones[j], b * kFrame, e * kFrame});
+        if (frame_codebook)
+          for (int f = b; f < e; ++f) (*frame_codebook)[static_cast<std::size_t>(f)] = cipid[i];
+      }
+      if (seq[item].word >= 0) {
+        const int e = i < start.size() ? start[i] : n_frames;
+        out.words.push_back({words[static_cast<std::size_t>(seq[item].word)].text, start[first] * kFrame, e * kFrame, 1.0});
+      }
+    }
+    return true;
+  }
+
+  // Runs `chain` over the utterance on the aligner's acoustic model; each phone's first frame.
+  bool viterbi(Decoders& d, const std::vector<speech::ChainPhone>& chain, const std::vector<int16_t>& pcm,
+               std::vector<int>& start, int& n_frames) {
+    auto* dl = reinterpret_cast<in::ps_decoder_t_layout*>(d.aligner.get());
+    auto* acmod = reinterpret_cast<in::acmod_t*>(dl->acmod);
+    speech::ChainAligner aligner(chain);
+    bool ok = start_stream(d.aligner.get(), pcm) && in::acmod_start_utt(dl->acmod) >= 0;
+    std::size_t scored = 0;
+    const int16_t* ptr = pcm.data();
+    std::size_t n = pcm.size();
+    while (ok && in::acmod_process_raw(dl->acmod, &ptr, &n, TRUE) > 0) {
+      while (acmod->n_feat_frame > 0) {
+        // Only the senones the chain can use in this frame are scored.
+        in::acmod_clear_active(dl->acmod);
+        auto* active = static_cast<bitvec_t*>(acmod->senone_active_vec);
+        for (int sen : aligner.needed_senones()) bitvec_set(active, sen);
+        scored += aligner.needed_senones().size();
+        const int16_t* scores = in::acmod_score(dl->acmod, nullptr);
+        if (!scores) {
+          ok = false;
+          break;
+        }
+        aligner.step(scores);
+        in::acmod_advance(dl->acmod);
+      }
+    }
+    in::acmod_end_utt(dl->acmod);
+    int64_t score = 0;
+    n_frames = aligner.frames();
+    log::debug("state alignment: {} phones, {:.1f} senones scored per frame", chain.size(),
+               n_frames > 0 ? double(scored) / n_frames : 0.0);
+    return ok && aligner.finish(start, score);
   }
 
   // Free phone decoding; also the reference score for the mismatch test.
@@ -681,6 +766,8 @@ struct SpeechEngine::Impl {
     int frames = 0;
     std::vector<bool> sil_before;
     bool ok = false;
+    Stopwatch clock;
+    double words_ms = 0, reference_ms = 0;
     if (d.internal_ok) {
       std::vector<TimedWord> spans;
       ok = align_words(d, words, pcm, sil_before, spans, gscore, frames);
@@ -697,18 +784,19 @@ struct SpeechEngine::Impl {
       return r;
     }
     r.score_per_frame = frames > 0 ? double(gscore) / frames : 0.0;
+    words_ms = clock.lap_ms();
     if (check && r.score_per_frame < cfg.reference_below_per_frame) {
       int32 pscore = 0;
       phones(d, pcm, &pscore);
       r.gap = frames > 0 ? double(pscore - gscore) / frames : 0.0;
       r.referenced = true;
+      reference_ms = clock.lap_ms();
     }
     r.route = "phone-grammar";
     r.aligned = true;
     if (d.internal_ok) {
       Piece sp;
-      int64_t sscore = 0;
-      if (align_states(d, words, sil_before, pcm, sp, sscore, frame_codebook)) {
+      if (align_states(d, words, sil_before, pcm, sp, frame_codebook, &r.piece.words)) {
         r.piece = std::move(sp);
         r.route = "state-alignment";
       } else {
@@ -722,6 +810,8 @@ struct SpeechEngine::Impl {
         }
       }
     }
+    log::debug("transcript passes over {} frames: word grammar {:.1f} ms, reference {:.1f} ms, state alignment {:.1f} ms",
+               frames, words_ms, reference_ms, clock.lap_ms());
     return r;
   }
 
@@ -814,10 +904,10 @@ struct SpeechEngine::Impl {
       ScriptWord s;
       s.text = heard.words[i].word;
       s.dict = entries[i];
-      char* pron = ps_lookup_word(d.aligner.get(), s.dict.c_str());
-      if (!pron) pron = ps_lookup_word(ps, s.dict.c_str());
-      if (pron) {
+      // The recogniser's entry, also in the aligning decoders'.
+      if (char* pron = ps_lookup_word(ps, s.dict.c_str())) {
         s.phones = split_ws(pron);
+        ensure_word(d, s.dict, pron);
         std::free(pron);
       }
       sw.push_back(std::move(s));
@@ -935,7 +1025,10 @@ struct SpeechEngine::Impl {
 
   Piece recognize(Decoders& d, const std::vector<int16_t>& pcm) {
     std::vector<std::string> entries;
-    Piece out = decode_words(recognizer(d), pcm, entries);
+    ps_decoder_t* ps = recognizer(d);
+    Stopwatch clock;
+    Piece out = decode_words(ps, pcm, entries);
+    log::debug("recognition pass: {:.1f} ms", clock.lap_ms());
     return with_phones(d, std::move(out), entries, pcm);
   }
 
@@ -943,13 +1036,31 @@ struct SpeechEngine::Impl {
   Piece with_phones(Decoders& d, Piece out, const std::vector<std::string>& entries, const std::vector<int16_t>& pcm) {
     if (out.words.empty()) return out;
     const std::vector<ScriptWord> sw = script_of(d, recognizer(d), out, entries);
-    TranscriptResult tr = transcript(d, sw, pcm, false);
-    if (tr.aligned) {
-      for (std::size_t i = 0; i < out.words.size() && i < tr.piece.words.size(); ++i) {
-        out.words[i].start = tr.piece.words[i].start;
-        out.words[i].end = tr.piece.words[i].end;
+    // The recogniser's path has placed the words and the pauses between them already: the state
+    // alignment runs within its spans, without a word grammar pass (that pass is the route when it fails).
+    Piece aligned;
+    bool ok = false;
+    if (d.internal_ok) {
+      std::vector<bool> sil_before(sw.size() + 1);
+      const double end_s = double(pcm.size()) / kSpeechRate;
+      for (std::size_t k = 0; k <= sw.size(); ++k) {
+        const double from = k == 0 ? 0.0 : out.words[k - 1].end;
+        const double to = k == sw.size() ? end_s : out.words[k].start;
+        sil_before[k] = to - from > 0.5 * kFrame;
       }
-      out.phones = std::move(tr.piece.phones);
+      ok = align_states(d, sw, sil_before, pcm, aligned, nullptr, &out.words);
+    }
+    if (!ok) {
+      TranscriptResult tr = transcript(d, sw, pcm, false);
+      ok = tr.aligned;
+      aligned = std::move(tr.piece);
+    }
+    if (ok) {
+      for (std::size_t i = 0; i < out.words.size() && i < aligned.words.size(); ++i) {
+        out.words[i].start = aligned.words[i].start;
+        out.words[i].end = aligned.words[i].end;
+      }
+      out.phones = std::move(aligned.phones);
     } else {
       // Last resort: each word's phones share its recognised span evenly.
       for (std::size_t i = 0; i < sw.size(); ++i) {
@@ -1095,8 +1206,7 @@ struct SpeechEngine::Impl {
         ensure_word(d, w.dict, join_ws(w.phones));
       }
       Piece out;
-      int64_t sscore = 0;
-      if (!align_states(d, pw, sb, pcm, out, sscore)) {
+      if (!align_states(d, pw, sb, pcm, out)) {
         log::debug("state alignment failed on piece {}; aligning it on its own", i);
         auto r = transcript(d, pw, pcm, false);
         if (!r.aligned) fail(ErrorCode::internal, "a piece of the script could not be aligned");
@@ -1254,9 +1364,11 @@ Result<SpeechEngine> SpeechEngine::create(SpeechConfig config) {
     }
     if (config.max_utterance_s < 2.0 || config.max_utterance_s > 300.0)
       fail(ErrorCode::invalid_argument, "max_utterance_s must be in [2, 300]");
-    // cmudict is read by the decoders (-dict); a word it lacks goes to flite (prepare()). A copy of
-    // it of our own was half a second of every process's start-up and answered nothing the decoders'
-    // dictionary does not.
+    const auto t0 = std::chrono::steady_clock::now();
+    auto dict = speech::CmuDict::load(impl->dir / "cmudict-en-us.dict");
+    if (!dict) throw Exception(dict.error());
+    impl->cmudict = std::move(dict.value());
+    log::debug("speech: cmudict read in {:.0f} ms", std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
     auto d = impl->make_decoders();
     impl->internal_ok = d->internal_ok;
     impl->give(std::move(d));

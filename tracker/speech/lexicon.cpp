@@ -2,11 +2,10 @@
 #include <flite.h>
 
 #include <cctype>
-#include <fstream>
 #include <mutex>
 #include <sstream>
-#include <unordered_map>
 
+#include "cmudict.h"
 #include "persona/core/log.h"
 #include "persona/tracker/phones.h"
 #include "persona/tracker/speech.h"
@@ -15,50 +14,29 @@ extern "C" cst_lexicon* cmu_lex_init(void);
 
 namespace persona {
 
-struct Lexicon::Words : std::unordered_map<std::string, std::vector<std::string>> {};
+struct Lexicon::Words {
+  speech::CmuDict dict;
+};
 
-std::size_t Lexicon::size() const { return words_ ? words_->size() : 0; }
+std::size_t Lexicon::size() const { return words_ ? words_->dict.words() : 0; }
 
 Result<Lexicon> Lexicon::load(const std::filesystem::path& cmudict) {
-  return capture([&]() -> Lexicon {
-    std::ifstream in(cmudict);
-    if (!in) fail(ErrorCode::not_found, "cannot open the pronunciation dictionary", cmudict.string());
-    auto words = std::make_shared<Words>();
-    words->reserve(140000);
-    std::string line;
-    while (std::getline(in, line)) {
-      if (line.empty() || line[0] == '#' || line[0] == ';') continue;
-      std::istringstream ls(line);
-      std::string w;
-      ls >> w;
-      if (w.find('(') != std::string::npos) continue;  // alternates: the first pronunciation is used
-      std::vector<std::string> phones;
-      std::string p;
-      while (ls >> p) {
-        auto idx = phone_index(p);
-        if (idx && *idx != kSilence) phones.emplace_back(kPhoneNames[*idx]);
-      }
-      if (!phones.empty()) words->emplace(std::move(w), std::move(phones));
-    }
-    if (words->empty()) fail(ErrorCode::invalid_data, "the pronunciation dictionary is empty", cmudict.string());
-    Lexicon lex;
-    lex.words_ = std::move(words);
-    return lex;
-  });
+  auto dict = speech::CmuDict::load(cmudict);
+  if (!dict) return dict.error();
+  Lexicon lex;
+  lex.words_ = std::make_shared<const Words>(Words{std::move(dict.value())});
+  return lex;
 }
 
-bool Lexicon::contains(std::string_view word) const {
-  return words_ && words_->count(std::string(word)) > 0;
-}
+bool Lexicon::contains(std::string_view word) const { return words_ && words_->dict.find(word).has_value(); }
 
 Pronunciation Lexicon::pronounce(std::string_view word) const {
   Pronunciation p;
-  if (words_) {
-    auto it = words_->find(std::string(word));
-    if (it != words_->end()) {
-      p.phones = it->second;
-      return p;
-    }
+  if (auto entry = words_ ? words_->dict.find(word) : std::nullopt) {
+    std::istringstream in{std::string(*entry)};
+    for (std::string ph; in >> ph;)
+      if (auto idx = phone_index(ph); idx && *idx != kSilence) p.phones.emplace_back(kPhoneNames[*idx]);
+    if (!p.phones.empty()) return p;
   }
   p.phones = flite_pronounce(word);
   p.from_lts = true;

@@ -1,7 +1,7 @@
 // Start-up check of the undeclared PocketSphinx structures against what the public API reports.
 #include "ps_internal.h"
 
-#include <cstring>
+#include <cstdlib>
 #include <vector>
 
 namespace persona::speech::internal {
@@ -35,6 +35,11 @@ bool check_layout(ps_decoder_t* ps, std::string& why) {
     return false;
   }
   // Alignment vectors: what add_word stores must read back through our structs.
+  for (const auto& [word, phones] : {std::pair{"hello", "HH AH L OW"}, std::pair{"world", "W ER L D"}}) {
+    char* have = ps_lookup_word(ps, word);
+    if (have) std::free(have);
+    else ps_add_word(ps, word, phones, FALSE);
+  }
   const int32_t w1 = dict_wordid(d->dict, "hello"), w2 = dict_wordid(d->dict, "world");
   if (w1 < 0 || w2 < 0) {
     why = "dict_wordid does not find common words";
@@ -60,14 +65,14 @@ bool check_layout(ps_decoder_t* ps, std::string& why) {
     why = "alignment vectors do not read back as written";
     return false;
   }
-  auto* s = reinterpret_cast<ps_search_t*>(state_align_search_init("persona-check", d->config, d->acmod, al));
-  ok = s && s->vt && s->vt->start && s->vt->step && s->vt->finish && s->vt->free && !s->vt->hyp &&
-       s->type && std::strcmp(s->type, "state_align") == 0 && s->name && std::strcmp(s->name, "persona-check") == 0 &&
-       s->acmod == d->acmod && s->dict == d->dict && s->d2p == d->d2p && s->config == d->config;
-  if (s && s->vt && s->vt->free) s->vt->free(reinterpret_cast<ps_search_s*>(s));
+  // Transition matrices: one per phone's tmatid, as many emitting states as the phones have here.
+  const auto* tm = static_cast<const tmat_t*>(a->tmat);
+  ok = tm && tm->tp && tm->n_tmat > 0 && tm->n_state == ps_alignment_n_states(al) / 8;
+  for (std::size_t i = 0; ok && i < alv->sseq.n_ent; ++i) ok = alv->sseq.seq[i].id.pid.tmatid < tm->n_tmat;
+  ok = ok && tm->tp[alv->sseq.seq[0].id.pid.tmatid][0][0] < 255;
   ps_alignment_free(al);
   if (!ok) {
-    why = "state-alignment search fields do not match";
+    why = "transition matrices do not match the alignment's phones";
     return false;
   }
   return true;

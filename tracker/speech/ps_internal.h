@@ -14,7 +14,6 @@ struct ps_alignment_s;
 struct acmod_s;
 struct dict_s;
 struct dict2pid_s;
-struct ps_search_s;
 
 struct ps_alignment_entry_t {
   union {
@@ -47,28 +46,12 @@ struct ps_alignment_t {
 
 struct ps_alignment_iter_t;
 
-struct ps_searchfuncs_t {
-  int (*start)(ps_search_s* search);
-  int (*step)(ps_search_s* search, int frame_idx);
-  int (*finish)(ps_search_s* search);
-  int (*reinit)(ps_search_s* search, dict_s* dict, dict2pid_s* d2p);
-  void (*free)(ps_search_s* search);
-  void* lattice;
-  void* hyp;
-  void* prob;
-  void* seg_iter;
-};
-
-struct ps_search_t {
-  ps_searchfuncs_t* vt;
-  char* type;
-  char* name;
-  ps_search_s* pls;
-  cmd_ln_t* config;
-  acmod_s* acmod;
-  dict_s* dict;
-  dict2pid_s* d2p;
-  // (further fields unused)
+// The acoustic model's transition matrices: tp[tmat][from][to], emitting states 0..n_state-1, the
+// exit n_state; costs in senone-score units (255: impossible).
+struct tmat_t {
+  uint8_t*** tp;
+  int16_t n_tmat;
+  int16_t n_state;
 };
 
 struct ps_decoder_t_layout {
@@ -79,7 +62,7 @@ struct ps_decoder_t_layout {
   dict2pid_s* d2p;
   logmath_t* lmath;
   void* searches;
-  ps_search_s* search;
+  void* search;
 };
 
 struct acmod_t {
@@ -130,12 +113,13 @@ int ps_alignment_populate(ps_alignment_s* al);
 int ps_alignment_n_words(ps_alignment_s* al);
 int ps_alignment_n_phones(ps_alignment_s* al);
 int ps_alignment_n_states(ps_alignment_s* al);
-ps_search_s* state_align_search_init(const char* name, cmd_ln_t* config, acmod_s* acmod, ps_alignment_s* al);
 int acmod_start_utt(acmod_s* acmod);
 int acmod_end_utt(acmod_s* acmod);
 int acmod_process_raw(acmod_s* acmod, const int16_t** inout_raw, size_t* inout_n_samps, int full_utt);
 int acmod_advance(acmod_s* acmod);
 void acmod_clear_active(acmod_s* acmod);
+// Scores the active senones (senone_active_vec) of the current frame (inout_frame_idx null).
+const int16_t* acmod_score(acmod_s* acmod, int* inout_frame_idx);
 int32_t dict_wordid(dict_s* d, const char* word);
 }
 
