@@ -330,6 +330,8 @@ Result<BatchReport> run_batch(const Manifest& manifest, const std::vector<std::s
     SpeechConfig speech = config.speech;
     speech.threads = 1;
     auto engine = SpeechEngine::create(speech);
+    if (engine && config.mode == "recognize")
+      if (auto ready = engine->prepare_recognition(); !ready) engine = ready.error();
     {
       std::lock_guard lock(mutex);
       startup = std::max(startup, seconds_since(started));

@@ -296,17 +296,22 @@ struct SpeechEngine::Impl {
 
   ps_decoder_t* recognizer(Decoders& d) {
     if (!d.recognizer) {
+      const auto t0 = std::chrono::steady_clock::now();
       auto args = base_args(true);
       auto num = [](double v) { return fmt::format("{:g}", v); };
       args.insert(args.end(), {"-lm", (dir / "en-us.lm.bin").string(), "-lw", num(cfg.lm_weight), "-beam",
                                num(cfg.beam), "-wbeam", num(cfg.wbeam), "-wip", num(cfg.word_insertion_penalty),
                                "-bestpath", cfg.bestpath ? "yes" : "no", "-bestpathlw", num(cfg.bestpath_lm_weight),
                                "-fwdflat", cfg.fwdflat ? "yes" : "no", "-maxhmmpf", std::to_string(cfg.max_hmm_per_frame),
-                               "-topn", std::to_string(cfg.gaussians_per_frame)});
+                               "-topn", std::to_string(cfg.gaussians_per_frame), "-maxwpf",
+                               std::to_string(cfg.max_words_per_frame), "-pl_beam", num(cfg.phone_loop_beam),
+                               "-pl_pbeam", num(cfg.phone_loop_beam)});
       args.insert(args.end(), cfg.recognizer_args.begin(), cfg.recognizer_args.end());
       d.recognizer = make_decoder(args);
       if (!d.speaker.empty() && !set_transform(d.recognizer.get(), d.speaker))
         fail(ErrorCode::internal, "cannot apply the speaker transform");
+      log::debug("speech: recogniser made in {:.0f} ms",
+                 std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
     }
     return d.recognizer.get();
   }
@@ -1395,6 +1400,13 @@ Result<Alignment> SpeechEngine::recognize(const AudioClip& clip) {
       return impl_->recognize(d, pcm);
     });
     return impl_->merge(clip, utts, pieces);
+  });
+}
+
+Result<void> SpeechEngine::prepare_recognition() {
+  return capture([&] {
+    Impl::Lease d{*impl_};
+    impl_->recognizer(*d);
   });
 }
 

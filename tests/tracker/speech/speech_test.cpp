@@ -142,6 +142,21 @@ TEST(Speech, RecognizesClearSentence) {
   }
 }
 
+// The recogniser loaded at start-up decodes as the one made on first use.
+TEST(Speech, PreparedRecognitionGivesTheSameWords) {
+  AudioClip clip = test::to_clip(test::speak("Glue the sheet to the dark blue background."));
+  auto fresh = SpeechEngine::create();
+  ASSERT_TRUE(fresh) << fresh.error().describe();
+  auto ready = fresh->prepare_recognition();
+  ASSERT_TRUE(ready) << ready.error().describe();
+  auto a = fresh->recognize(clip);
+  auto b = engine().recognize(clip);
+  ASSERT_TRUE(a && b);
+  EXPECT_EQ(joined_words(*a), joined_words(*b));
+  ASSERT_EQ(a->phones.size(), b->phones.size());
+  for (std::size_t i = 0; i < a->phones.size(); ++i) EXPECT_DOUBLE_EQ(a->phones[i].start, b->phones[i].start);
+}
+
 TEST(Speech, PhoneDecodingGivesPhones) {
   auto s = test::speak(kSentences[0]);
   AudioClip clip = test::to_clip(s);

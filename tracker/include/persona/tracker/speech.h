@@ -41,6 +41,11 @@ struct SpeechConfig {
   bool fwdflat = false;              // -fwdflat: the flat-lexicon pass (slower, and no better here)
   int max_hmm_per_frame = 10000;     // -maxhmmpf: bounds the cost of hard frames
   int gaussians_per_frame = 8;       // -topn
+  // Speed: word exits kept per frame (-maxwpf) and the phone-loop lookahead's beams (-pl_beam,
+  // -pl_pbeam; PocketSphinx's default 1e-10). Together 0.58-0.80 of the decoding time on speech-dev,
+  // the same 167 word errors (one file of 38 heard otherwise), docs/speech.md.
+  int max_words_per_frame = 20;
+  double phone_loop_beam = 1e-5;
   // Added to every decoded time: a boundary between two 10 ms frames lies a few ms after the frame
   // edge PocketSphinx reports (its 25.6 ms windows are centred 12.8 ms into a frame). Measured.
   double boundary_offset_s = 0.005;
@@ -100,6 +105,9 @@ class SpeechEngine {
   ~SpeechEngine();
 
   Result<Alignment> recognize(const AudioClip& clip);
+  // Loads the recogniser (the trigram LM and all of cmudict, most of a second) now rather than in
+  // the first call that needs it: what a host that will recognise pays at start-up.
+  Result<void> prepare_recognition();
   Result<Alignment> align_transcript(const AudioClip& clip, std::string_view text, AlignReport* report = nullptr);
   Result<Alignment> decode_phones(const AudioClip& clip);
 
