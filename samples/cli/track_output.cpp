@@ -7,6 +7,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "persona/tracker/animation_io.h"
+
 namespace persona::cli {
 namespace {
 
@@ -17,8 +19,6 @@ std::string shortest(T v) {
   const auto end = std::to_chars(buf, buf + sizeof buf, v).ptr;
   return std::string(buf, end);
 }
-
-double round_ms(double t) { return std::round(t * 1000.0) / 1000.0; }
 
 std::string extension(const std::string& path) {
   std::string ext = std::filesystem::path(path).extension().string();
@@ -81,7 +81,7 @@ std::string to_csv(const std::vector<TrackRecord>& records) {
 
 TrackRecord track_record(const face::TrackedFrame& frame) {
   TrackRecord r;
-  r.t = round_ms(frame.time_s);
+  r.t = animation::round_ms(frame.time_s);
   r.confidence = frame.landmarks.confidence;
   r.speech = frame.used_phonemes;
   if (frame.landmarks.has_face()) r.landmarks.assign(frame.landmarks.points.begin(), frame.landmarks.points.end());

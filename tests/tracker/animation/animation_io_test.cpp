@@ -27,7 +27,7 @@ void expect_same(const std::vector<FaceState>& a, const std::vector<FaceState>& 
   ASSERT_EQ(a.size(), b.size());
   for (std::size_t k = 0; k < a.size(); ++k) {
     EXPECT_EQ(a[k].frame, b[k].frame);
-    EXPECT_DOUBLE_EQ(a[k].time_s, b[k].time_s);
+    EXPECT_NEAR(a[k].time_s, b[k].time_s, 0.5e-3);  // times are written to the millisecond
     EXPECT_EQ(a[k].units, b[k].units);  // exact: shortest round-trip formatting
     EXPECT_EQ(a[k].tongue_out, b[k].tongue_out);
   }
@@ -54,6 +54,18 @@ TEST(AnimationIo, JsonRoundTripsExactlyAndCarriesArkit) {
   const auto& f = doc["frames"][9];
   EXPECT_FLOAT_EQ(f["arkit"][51].get<float>(), frames[9].tongue_out);
   EXPECT_FLOAT_EQ(f["arkit"][static_cast<std::size_t>(Arkit::jawOpen)].get<float>(), frames[9].unit(Unit::jawOpen));
+}
+
+TEST(AnimationIo, TimesAreWrittenToTheMillisecond) {
+  Alignment a;
+  a.phones = {{"SIL", 0, 1.4649999999999999}, {"AA", 1.4649999999999999, 1.7000000000000002}};
+  EXPECT_EQ(alignment_to_json(a)["phones"][1].dump(), R"({"end":1.7,"phone":"AA","start":1.465})");
+  std::vector<FaceState> frames(2);
+  frames[1].frame = 1;
+  frames[1].time_s = 1.0 / 30.0;
+  EXPECT_NE(frames_to_json(frames, 30).find("\"time\": 0.033,"), std::string::npos);
+  EXPECT_NE(frames_to_csv(frames).find("\n1,0.033,"), std::string::npos);
+  EXPECT_EQ(round_ms(1.4649999999999999), 1.465);
 }
 
 TEST(AnimationIo, CsvRoundTripsExactly) {

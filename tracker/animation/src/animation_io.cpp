@@ -42,6 +42,8 @@ std::string fmt(double v) {
 
 }  // namespace
 
+double round_ms(double t) { return std::round(t * 1000.0) / 1000.0; }
+
 Result<Alignment> parse_alignment_json(std::string_view text, std::string_view source) {
   nlohmann::json doc = nlohmann::json::parse(text, nullptr, false);
   if (doc.is_discarded()) return bad("not valid JSON", source);
@@ -82,9 +84,11 @@ nlohmann::json alignment_to_json(const Alignment& a) {
   nlohmann::json j;
   j["words"] = nlohmann::json::array();
   for (const auto& w : a.words)
-    j["words"].push_back({{"word", w.word}, {"start", w.start}, {"end", w.end}, {"confidence", w.confidence}});
+    j["words"].push_back(
+        {{"word", w.word}, {"start", round_ms(w.start)}, {"end", round_ms(w.end)}, {"confidence", w.confidence}});
   j["phones"] = nlohmann::json::array();
-  for (const auto& p : a.phones) j["phones"].push_back({{"phone", p.phone}, {"start", p.start}, {"end", p.end}});
+  for (const auto& p : a.phones)
+    j["phones"].push_back({{"phone", p.phone}, {"start", round_ms(p.start)}, {"end", round_ms(p.end)}});
   return j;
 }
 
@@ -97,7 +101,7 @@ std::string frames_to_json(const std::vector<FaceState>& frames, double fps) {
   for (std::size_t f = 0; f < frames.size(); ++f) {
     const FaceState& st = frames[f];
     s += (f ? ",\n    " : "\n    ");
-    s += "{\"frame\": " + std::to_string(st.frame) + ", \"time\": " + fmt(st.time_s) + ", \"units\": [";
+    s += "{\"frame\": " + std::to_string(st.frame) + ", \"time\": " + fmt(round_ms(st.time_s)) + ", \"units\": [";
     for (std::size_t i = 0; i < kNumUnits; ++i) s += (i ? ", " : "") + fmt(st.units[i]);
     s += "], \"tongue_out\": " + fmt(st.tongue_out) + ", \"arkit\": [";
     const auto ak = st.arkit();
@@ -115,7 +119,7 @@ std::string frames_to_csv(const std::vector<FaceState>& frames) {
   for (auto n : arkit_names()) s += "," + std::string(n);
   s += "\n";
   for (const FaceState& st : frames) {
-    s += std::to_string(st.frame) + "," + fmt(st.time_s);
+    s += std::to_string(st.frame) + "," + fmt(round_ms(st.time_s));
     for (float v : st.units) s += "," + fmt(v);
     s += "," + fmt(st.tongue_out);
     for (float v : st.arkit()) s += "," + fmt(v);

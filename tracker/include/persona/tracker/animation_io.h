@@ -6,6 +6,7 @@
 // Frames JSON: {"fps", "unit_names": [46], "arkit_names": [52],
 //               "frames": [{"frame", "time", "units": [46], "tongue_out", "arkit": [52]}]}
 // Frames CSV: header "frame,time,<46 unit names>,tongue_out,<52 ARKit names>", one row per frame.
+// Times are written in seconds rounded to the millisecond (round_ms), values in their shortest exact form.
 #include <string>
 #include <string_view>
 #include <vector>
@@ -17,6 +18,10 @@
 #include "persona/tracker/phones.h"
 
 namespace persona::animation {
+
+// Seconds rounded to the millisecond, as every JSON file of the tools writes times (1.465, not
+// 1.4649999999999999): finer digits are below what any stage resolves.
+double round_ms(double t);
 
 Result<Alignment> parse_alignment_json(std::string_view text, std::string_view source = "alignment");
 Result<Alignment> read_alignment_json(const std::string& path);
