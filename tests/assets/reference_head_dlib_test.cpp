@@ -34,6 +34,10 @@ struct Case {
   std::map<std::string, float> weights;
   double max_error;
 };
+// Printed by name in the test log (else gtest dumps the struct's bytes).
+void PrintTo(const Case& c, std::ostream* os) {
+  *os << c.name << " (yaw " << c.yaw << ", pitch " << c.pitch << ", max error " << c.max_error << ")";
+}
 
 struct Judge {
   dlib::frontal_face_detector detector = dlib::get_frontal_face_detector();

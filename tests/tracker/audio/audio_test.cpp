@@ -72,6 +72,9 @@ struct FormatCase {
   int channels;
 };
 
+// Printed by name in the test log (else gtest dumps the struct's bytes).
+void PrintTo(const FormatCase& c, std::ostream* os) { *os << c.name << " (" << c.rate << " Hz, " << c.channels << " ch)"; }
+
 class AudioFormats : public ::testing::TestWithParam<FormatCase> {};
 
 TEST_P(AudioFormats, LoadsAs16kMono) {
