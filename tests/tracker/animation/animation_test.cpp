@@ -56,6 +56,42 @@ TEST(Animation, BilabialsCloseTheLipsInTheMiddleOfThePhone) {
   }
 }
 
+TEST(Animation, ABilabialShorterThanTwoFramesIsReachedNotOnlyApproached) {
+  // 60 ms between open vowels: two frames at 30 fps. The closure weight gets lips and jaw there within
+  // a frame; the plain weights (closure_weight 1) leave the jaw open by a third of AA's opening.
+  const auto a = seq({{"SIL", 0.3}, {"AA", 0.2}, {"B", 0.06}, {"AA", 0.2}, {"SIL", 0.3}});
+  const std::size_t b = *phone_column("B");
+  for (double weight : {10.0, 1.0}) {
+    AnimationConfig cfg;
+    cfg.closure_weight = weight;
+    auto frames = animate(a, bundled(), cfg).value();
+    const FaceState& first = frames.at(15);  // 0.5 s, the phone's first frame
+    ASSERT_NEAR(first.time_s, 0.5, 1e-9);
+    if (weight > 1.0) {
+      EXPECT_LE(first.unit(Unit::jawOpen), bundled().at(b, Unit::jawOpen) + 0.05);
+      EXPECT_GE(first.unit(Unit::chinLowerRaise), 0.9 * bundled().at(b, Unit::chinLowerRaise));
+    } else {
+      EXPECT_GE(first.unit(Unit::jawOpen), 0.2);
+    }
+  }
+}
+
+TEST(Animation, ClosureRisesJustBeforeThePhoneAndHoldsToItsEnd) {
+  const auto a = seq({{"SIL", 0.3}, {"AA", 0.2}, {"M", 0.07}, {"AA", 0.2}, {"SIL", 0.3}});
+  auto co = Coarticulator::create(a).value();
+  const double start = 0.5, end = 0.57, ramp = CoarticulationConfig{}.closure_ramp_s;
+  EXPECT_EQ(co.weights(start - ramp - 1e-3).closure, 0.0);
+  const double rising = co.weights(start - ramp / 2).closure;
+  EXPECT_GT(rising, 0.2);
+  EXPECT_LT(rising, 0.8);
+  for (double t : {start, 0.535, end}) {
+    EXPECT_EQ(co.weights(t).closure, 1.0) << t;
+    EXPECT_NEAR(lip_weight_of(co.weights(t), "M"), 1.0, 1e-12) << t;
+  }
+  EXPECT_EQ(co.weights(end + 1e-3).closure, 0.0);
+  EXPECT_EQ(co.weights(0.4).closure, 0.0);  // inside AA
+}
+
 TEST(Animation, ClosurePhonesOwnTheirIntervalInThePhoneVector) {
   const auto a = seq({{"SIL", 0.3}, {"UW", 0.2}, {"F", 0.08}, {"IY", 0.2}, {"SIL", 0.3}});
   auto co = Coarticulator::create(a).value();
@@ -181,20 +217,28 @@ TEST(Animation, PhoneVectorsAreConvex) {
 }
 
 TEST(Animation, MatchesTheClosedFormRecursion) {
-  // Diagonal energy: b_t = clamp((15 M p^t + 10 b_{t-1}) / 25).
+  // Diagonal energy: b_t = clamp((w M p^t + 10 b_{t-1}) / (w + 10)), w = 15 on the tongue and
+  // 15 (1 + 9 closure) on the lips and jaw (closure_weight 10).
   const auto a = seq({{"SIL", 0.2}, {"M", 0.08}, {"AY", 0.2}, {"SH", 0.1}, {"UW", 0.2}, {"SIL", 0.3}});
   AnimationConfig cfg;
   auto frames = animate(a, bundled(), cfg).value();
   auto co = Coarticulator::create(a).value();
   ASSERT_GT(frames.size(), 30u);  // 1.08 s at 30 fps
   ChannelVector prev = ChannelVector::Zero();
+  int closure_frames = 0;
   for (const auto& f : frames) {
-    const ChannelVector b = ((15.0 * phoneme_target(bundled(), co.weights(f.time_s)) + 10.0 * prev) / 25.0)
+    const PhoneWeights p = co.weights(f.time_s);
+    closure_frames += p.closure > 0.5;
+    ChannelVector w = ChannelVector::Constant(15.0 * (1.0 + 9.0 * p.closure));
+    w[kTongueChannel] = 15.0;
+    const ChannelVector b = ((w.cwiseProduct(phoneme_target(bundled(), p)) + 10.0 * prev).cwiseQuotient(
+                                 w + ChannelVector::Constant(10.0)))
                                 .cwiseMax(0.0).cwiseMin(1.0);
     for (std::size_t u = 0; u < kNumUnits; ++u) EXPECT_NEAR(f.units[u], b[static_cast<Eigen::Index>(u)], 1e-6);
     EXPECT_NEAR(f.tongue_out, b[kTongueChannel], 1e-6);
     prev = b;
   }
+  EXPECT_GE(closure_frames, 2);  // the 80 ms M
 }
 
 TEST(Animation, AudioTermsComposeWithAnExtraQuadraticTerm) {
@@ -214,6 +258,21 @@ TEST(Animation, AudioTermsComposeWithAnExtraQuadraticTerm) {
   EXPECT_NEAR(b[0], (15 * 0.2 + 10 * 0.1) / 25, 1e-9);
   Eigen::MatrixXd wrong(3, 4);
   EXPECT_FALSE(add_audio_terms(target, prev, AnimationConfig{}, wrong, g).ok());
+  EXPECT_FALSE(add_audio_terms(target, prev, AnimationConfig{}, H, g, 1.5).ok());
+}
+
+TEST(Animation, ClosureWeighsTheLipsAndJawNotTheTongue) {
+  // closure 0.5, closure_weight 10: w = 15 (1 + 9 / 2) = 82.5 on units, 15 on the tongue.
+  ChannelVector target = ChannelVector::Constant(0.2), prev = ChannelVector::Constant(0.1);
+  const Eigen::Index n = 47;
+  Eigen::MatrixXd H = Eigen::MatrixXd::Zero(n, n);
+  Eigen::VectorXd g = Eigen::VectorXd::Zero(n);
+  ASSERT_TRUE(add_audio_terms(target, prev, AnimationConfig{}, H, g, 0.5).ok());
+  Eigen::VectorXd b = Eigen::VectorXd::Zero(n);
+  ASSERT_TRUE(solve_box_qp(H, g, b, Eigen::VectorXd::Zero(n), Eigen::VectorXd::Ones(n)).ok());
+  EXPECT_NEAR(b[static_cast<Eigen::Index>(Unit::jawOpen)], (82.5 * 0.2 + 10 * 0.1) / 92.5, 1e-9);
+  EXPECT_NEAR(b[static_cast<Eigen::Index>(Unit::chinLowerRaise)], (82.5 * 0.2 + 10 * 0.1) / 92.5, 1e-9);
+  EXPECT_NEAR(b[static_cast<Eigen::Index>(kTongueChannel)], (15 * 0.2 + 10 * 0.1) / 25, 1e-9);
 }
 
 TEST(Animation, RejectsBadInput) {
@@ -225,6 +284,9 @@ TEST(Animation, RejectsBadInput) {
   AnimationConfig zero_fps;
   zero_fps.fps = 0;
   EXPECT_FALSE(animate(seq({{"AA", 0.1}}), bundled(), zero_fps).ok());
+  AnimationConfig weak_closure;
+  weak_closure.closure_weight = 0.5;
+  EXPECT_FALSE(animate(seq({{"AA", 0.1}}), bundled(), weak_closure).ok());
   Alignment nan_time;
   nan_time.phones.push_back({"AA", std::nan(""), 0.2});
   EXPECT_FALSE(animate(nan_time, bundled()).ok());

@@ -165,19 +165,22 @@ PhoneWeights Coarticulator::weights(double t) const {
       for (double& v : row) v /= sum;
     }
   }
-  // Closure phones win their interval outright on lips and jaw.
-  auto inside = std::upper_bound(segments_.begin(), segments_.end(), t,
-                                 [](double v, const Segment& s) { return v < s.start; });
-  if (inside != segments_.begin()) {
-    const Segment& s = *std::prev(inside);
-    if (s.closure && t >= s.start && t <= s.end) {
-      const double ramp = std::min(config_.closure_ramp_s, (s.end - s.start) / 4);
-      const double c = ramp > 0 ? std::min({(t - s.start) / ramp, (s.end - t) / ramp, 1.0}) : 1.0;
-      for (Articulator a : {Articulator::lips, Articulator::jaw}) {
-        auto& row = p.w[static_cast<std::size_t>(a)];
-        for (double& v : row) v *= (1.0 - c);
-        row[s.phone] += c;
-      }
+  // Closure phones win lips and jaw outright from closure_ramp_s before their start to their end.
+  auto next = std::upper_bound(segments_.begin(), segments_.end(), t,
+                               [](double v, const Segment& s) { return v < s.start; });
+  const Segment* owner = nullptr;
+  if (next != segments_.begin() && std::prev(next)->closure && t <= std::prev(next)->end) {
+    owner = &*std::prev(next);
+    p.closure = 1.0;
+  } else if (next != segments_.end() && next->closure) {
+    owner = &*next;
+    p.closure = smoothstep(next->start - config_.closure_ramp_s, next->start, t);
+  }
+  if (owner && p.closure > 0.0) {
+    for (Articulator a : {Articulator::lips, Articulator::jaw}) {
+      auto& row = p.w[static_cast<std::size_t>(a)];
+      for (double& v : row) v *= (1.0 - p.closure);
+      row[owner->phone] += p.closure;
     }
   }
   return p;
@@ -195,12 +198,18 @@ ChannelVector phoneme_target(const PhonemeMap& map, const PhoneWeights& p) {
 }
 
 Result<void> add_audio_terms(const ChannelVector& target, const ChannelVector& prev, const AnimationConfig& config,
-                             Eigen::MatrixXd& H, Eigen::VectorXd& g) {
+                             Eigen::MatrixXd& H, Eigen::VectorXd& g, double closure) {
   const Eigen::Index n = H.rows();
   if (H.cols() != n || g.size() != n || n > static_cast<Eigen::Index>(kNumChannels))
     return Error{ErrorCode::invalid_argument, "H must be square, g its size, at most 47 channels", "animation"};
-  H.diagonal().array() += 2.0 * (config.w_phoneme + config.w_smooth);
-  g += 2.0 * (config.w_phoneme * target.head(n) + config.w_smooth * prev.head(n));
+  if (!(closure >= 0.0 && closure <= 1.0))
+    return Error{ErrorCode::invalid_argument, "closure must be in [0, 1]", "animation"};
+  const double w_closure = config.w_phoneme * (1.0 + (config.closure_weight - 1.0) * closure);
+  for (Eigen::Index c = 0; c < n; ++c) {
+    const double w = articulator_of(static_cast<std::size_t>(c)) == Articulator::tongue ? config.w_phoneme : w_closure;
+    H(c, c) += 2.0 * (w + config.w_smooth);
+    g[c] += 2.0 * (w * target[c] + config.w_smooth * prev[c]);
+  }
   return {};
 }
 
@@ -210,6 +219,8 @@ Result<std::vector<FaceState>> animate(const Alignment& alignment, const Phoneme
     return Error{ErrorCode::invalid_argument, "fps must be in (0, 1000]", "animation"};
   if (!(config.w_phoneme >= 0.0 && config.w_smooth >= 0.0 && config.w_phoneme + config.w_smooth > 0.0))
     return Error{ErrorCode::invalid_argument, "energy weights must be non-negative and not both 0", "animation"};
+  if (!(config.closure_weight >= 1.0 && config.closure_weight <= 1e6))
+    return Error{ErrorCode::invalid_argument, "closure_weight must be in [1, 1e6]", "animation"};
   auto co = Coarticulator::create(alignment, config.coarticulation);
   if (!co) return co.error();
   if (!(duration_s >= 0.0)) {
@@ -229,11 +240,12 @@ Result<std::vector<FaceState>> animate(const Alignment& alignment, const Phoneme
   out.reserve(frames);
   for (std::size_t k = 0; k < frames; ++k) {
     const double t = static_cast<double>(k) / config.fps;
-    const ChannelVector target = phoneme_target(map, co->weights(t));
+    const PhoneWeights p = co->weights(t);
+    const ChannelVector target = phoneme_target(map, p);
     // Audio only, the Hessian is diagonal; the same solver takes the joint tracker's full one.
     H.setZero();
     g.setZero();
-    if (auto a = add_audio_terms(target, prev, config, H, g); !a) return a.error();
+    if (auto a = add_audio_terms(target, prev, config, H, g, p.closure); !a) return a.error();
     Eigen::VectorXd b = prev;
     auto r = solve_box_qp(H, g, b, lo, hi);
     if (!r) return r.error();

@@ -34,8 +34,8 @@ struct CoarticulationConfig {
   // HH takes the following vowel's mouth.
   double glottal_lip_dominance = 0.1;
   double glottal_jaw_dominance = 0.3;
-  // Bilabials (P B M) and labiodentals (F V) reach their shape: inside the phone, after a ramp of this
-  // length (at most a quarter of the phone), their lip and jaw weight is 1.
+  // Bilabials (P B M) and labiodentals (F V) reach their shape: their lip and jaw weight is 1 from the
+  // phone's start to its end, rising over this long before it (the lips are shut when the sound stops).
   double closure_ramp_s = 0.020;
   // Pauses (Rhubarb Lip Sync): shorter than hold_s keep the previous shape, shorter than relax_s relax
   // half-way to rest, longer ones go to rest.
@@ -48,12 +48,17 @@ struct AnimationConfig {
   double fps = 30.0;
   double w_phoneme = 15.0;  // paper Sec. 4.3
   double w_smooth = 10.0;
+  // While a closure phone holds the lips and jaw (PhoneWeights::closure), their phoneme term weighs this
+  // many times w_phoneme: the closure is reached within a frame, not only approached (a 60 ms B is two
+  // frames at 30 fps; the plain weights reach 1 - 0.4^2 = 84% of it).
+  double closure_weight = 10.0;
   CoarticulationConfig coarticulation;
 };
 
 // p^t: one phone vector per articulator, each non-negative and summing to 1 (column kSilence = rest).
 struct PhoneWeights {
   std::array<std::array<double, kNumPhoneColumns>, kNumArticulators> w{};
+  double closure = 0.0;  // in [0, 1]: how much a closure phone (P B M F V) owns the lips and jaw now
   const std::array<double, kNumPhoneColumns>& operator[](Articulator a) const {
     return w[static_cast<std::size_t>(a)];
   }
@@ -81,13 +86,14 @@ class Coarticulator {
 // The phoneme term's target M p^t, each channel through its articulator's phone vector.
 ChannelVector phoneme_target(const PhonemeMap& map, const PhoneWeights& p);
 
-// The phoneme and smoothness terms of one frame's energy, w_p ||b - M p^t||^2 + w_s ||b - b^{t-1}||^2,
-// added to a quadratic model 0.5 b^T H b - g^T b (+ const): H += 2 (w_p + w_s) I, g += 2 (w_p target +
-// w_s prev), over the first H.rows() channels (46 units, or 47 with tongue_out). The joint tracker adds
+// The phoneme and smoothness terms of one frame's energy, sum_c w_c (b_c - (M p^t)_c)^2 + w_s ||b - b^{t-1}||^2
+// with w_c = w_p (1 + (closure_weight - 1) closure) on the lip and jaw channels and w_p on the tongue,
+// added to a quadratic model 0.5 b^T H b - g^T b (+ const): H += 2 diag(w_c + w_s), g += 2 (w_c target_c +
+// w_s prev_c), over the first H.rows() channels (46 units, or 47 with tongue_out). The joint tracker adds
 // its landmark term's Gauss-Newton model to the same H and g and calls solve_box_qp.
-// Errors: H not square, g of another size, more rows than channels.
+// Errors: H not square, g of another size, more rows than channels, closure outside [0, 1].
 Result<void> add_audio_terms(const ChannelVector& target, const ChannelVector& prev, const AnimationConfig& config,
-                             Eigen::MatrixXd& H, Eigen::VectorXd& g);
+                             Eigen::MatrixXd& H, Eigen::VectorXd& g, double closure = 0.0);
 
 // One FaceState per output frame at time k / fps, k = 0 .. ceil(duration_s * fps) - 1 (at least one
 // frame). duration_s < 0: the alignment's end. The face starts at rest; has_pose is false.
