@@ -211,7 +211,7 @@ int run_track(const TrackOptions& o) {
       log::info("track: the audio ends at {:.3f} s: the frames from {:.3f} s on are tracked {}", audio->duration(),
                 frame.time_s, mode == "audio" ? "as held (no speech, no video)" : "from the video alone");
     }
-    auto tracked = tracker->track(frame, target ? &*target : nullptr);
+    auto tracked = tracker->track(frame, target ? &*target : nullptr, target ? targets->closure_at(frame.time_s) : 0.0);
     if (!tracked) return fail_with(tracked.error());
     if (tracked->landmarks.has_face()) ++with_face;
     records.push_back(track_record(*tracked));

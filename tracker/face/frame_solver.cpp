@@ -24,8 +24,9 @@ Result<FrameSolver> FrameSolver::create(const FaceModel& model, UserFace face, c
   if (!(camera.focal_px > 0))
     return Error{ErrorCode::invalid_argument, "the camera needs a positive focal length", "frame solver"};
   if (config.phoneme_weight < 0 || config.smooth_weight < 0 || !(config.sparsity_weight >= 0) || config.max_rounds < 1 || !(config.tolerance >= 0) ||
-      !(config.landmark_error > 0))
-    return Error{ErrorCode::invalid_argument, "negative weights, no rounds or a landmark error that is not positive",
+      !(config.landmark_error > 0) || !(config.closure_weight >= 1.0))
+    return Error{ErrorCode::invalid_argument,
+                 "negative weights, a closure weight below 1, no rounds or a landmark error that is not positive",
                  "frame solver"};
   FrameSolver s;
   s.landmarks_ = model.landmarks;
@@ -116,7 +117,7 @@ FrameState FrameSolver::start_state(const RigidPose& pose) const {
 }
 
 Result<FrameState> FrameSolver::solve(const Landmarks68* landmarks, const Eigen::VectorXd* phoneme_target,
-                                      const FrameState& previous) const {
+                                      const FrameState& previous, double closure) const {
   if (previous.coefficients.size() != 46)
     return Error{ErrorCode::invalid_argument, "the previous state needs 46 coefficients", "frame solver"};
   if (phoneme_target && (phoneme_target->size() != 46 || !phoneme_target->allFinite()))
@@ -125,6 +126,8 @@ Result<FrameState> FrameSolver::solve(const Landmarks68* landmarks, const Eigen:
     for (const glm::vec2& p : *landmarks)
       if (!std::isfinite(p.x) || !std::isfinite(p.y))
         return Error{ErrorCode::invalid_argument, "a landmark is not finite", "frame solver"};
+  if (!(closure >= 0.0 && closure <= 1.0))
+    return Error{ErrorCode::invalid_argument, "closure must be in [0, 1]", "frame solver"};
   if (!landmarks && !phoneme_target)
     return Error{ErrorCode::invalid_argument, "a frame needs landmarks, a phoneme target or both", "frame solver"};
   return capture([&] {
@@ -132,7 +135,8 @@ Result<FrameState> FrameSolver::solve(const Landmarks68* landmarks, const Eigen:
     // Coefficients to 1e-6 are far below what a pixel of landmark noise moves them.
     animation::BoxSolverOptions qp_options;
     qp_options.tolerance = 1e-6;
-    const double wp = phoneme_target ? config_.phoneme_weight : 0.0;
+    // All 46 units belong to the lips and jaw: a closure weighs the whole term (animation.h).
+    const double wp = phoneme_target ? config_.phoneme_weight * (1.0 + (config_.closure_weight - 1.0) * closure) : 0.0;
     const double ws = config_.smooth_weight;
     const double w1 = phoneme_target ? 0.0 : config_.sparsity_weight;
     FrameState state = previous;

@@ -26,6 +26,10 @@ std::optional<Eigen::VectorXd> PhonemeTargets::at(double time_s) const {
   return Eigen::VectorXd(animation::phoneme_target(map_, coarticulator_.weights(time_s)).head(46));
 }
 
+double PhonemeTargets::closure_at(double time_s) const {
+  return time_s > duration_s_ ? 0.0 : coarticulator_.weights(time_s).closure;
+}
+
 Result<Tracker> Tracker::create(const FaceModel& model, std::unique_ptr<LandmarkDetector> detector, int width,
                                 int height, const TrackerConfig& config) {
   if (width <= 0 || height <= 0) return Error{ErrorCode::invalid_argument, "the frame size must be positive", "Tracker"};
@@ -131,7 +135,8 @@ Result<FramePupils> Tracker::apply_eyes(const VideoFrame& frame, const FrameLand
   return *pupils;
 }
 
-Result<TrackedFrame> Tracker::track(const VideoFrame& frame, const Eigen::VectorXd* phoneme_target) {
+Result<TrackedFrame> Tracker::track(const VideoFrame& frame, const Eigen::VectorXd* phoneme_target,
+                                    double closure) {
   if (frame.width != width_ || frame.height != height_)
     return Error{ErrorCode::invalid_argument,
                  "a " + std::to_string(frame.width) + "x" + std::to_string(frame.height) + " frame in a " +
@@ -154,7 +159,8 @@ Result<TrackedFrame> Tracker::track(const VideoFrame& frame, const Eigen::Vector
       return started.error();
   // Without a face (or in audio mode) the speech alone moves the face; with neither the state is held.
   if (solver_ && (has_face || phoneme_target)) {
-    auto solved = solver_->solve(has_face ? &out.landmarks.points : nullptr, phoneme_target, state_);
+    auto solved = solver_->solve(has_face ? &out.landmarks.points : nullptr, phoneme_target, state_,
+                                 phoneme_target ? closure : 0.0);
     if (!solved) return solved.error();
     state_ = std::move(*solved);
     if (has_face && config_.eyes_from_pupils) {

@@ -137,6 +137,23 @@ TEST(FrameSolver, AudioModeMixesTargetAndPrevious) {
   EXPECT_TRUE(s->pose.rotation.isApprox(previous.pose.rotation));
 }
 
+// A closure phone weighs the phoneme term closure_weight (10) times more, as in animate(): at closure 1
+// the mix is (150 t + 10 b_prev) / 160.
+TEST(FrameSolver, AudioModeReachesAClosure) {
+  const FrameSolver solver = make_solver();
+  FrameState previous = solver.start_state(RigidPose{});
+  previous.coefficients.setConstant(0.2);
+  const Eigen::VectorXd target = Eigen::VectorXd::Constant(46, 0.7);
+  auto s = solver.solve(nullptr, &target, previous, 1.0);
+  ASSERT_TRUE(s.ok()) << s.error().describe();
+  EXPECT_NEAR(s->coefficients[1], (150 * 0.7 + 10 * 0.2) / 160, 1e-12);
+  EXPECT_EQ(solver.solve(nullptr, &target, previous, 1.5).error().code, ErrorCode::invalid_argument);
+  FrameSolverConfig weak;
+  weak.closure_weight = 0.5;
+  EXPECT_EQ(FrameSolver::create(model(), UserFace{model().neutral, model().units}, kCamera, weak).error().code,
+            ErrorCode::invalid_argument);
+}
+
 // Joint mode: what the landmarks see follows them; what they cannot see (gaze moves only the eyeballs,
 // which are not in the model) comes from the phoneme term and the previous frame. Measured: eyeIn_L
 // 0.480 (15 * 0.8 / 25); jawOpen 0.428 with the audio saying 0.739 (video alone 0.418, truth 0.439).

@@ -15,6 +15,7 @@
 #include "persona/assets/face_model.h"
 #include "persona/core/error.h"
 #include "persona/core/face_state.h"
+#include "persona/tracker/animation.h"
 #include "persona/tracker/face.h"
 #include "persona/tracker/landmarks.h"
 
@@ -29,6 +30,9 @@ struct UserFace {
 struct FrameSolverConfig {
   double phoneme_weight = 15.0;  // the paper's w_p
   double smooth_weight = 10.0;   // the paper's w_s
+  // While a closure phone (P B M F V) holds the lips and jaw, the phoneme term weighs this many times
+  // phoneme_weight: the animation stage's closure weight (animation.h), so audio mode here is animate().
+  double closure_weight = animation::AnimationConfig{}.closure_weight;
   // w_1 of a sparsity prior w_1 sum(b) (the L1 norm on the box, Bouaziz et al. 2013) in frames solved
   // without a phoneme term (video mode; joint frames past the audio): there the landmarks alone choose
   // among units that move them alike (brows down and outer brows up, lips funnelled and the lower lip
@@ -71,10 +75,10 @@ class FrameSolver {
                                     const FrameSolverConfig& config = {});
 
   // One frame. `landmarks` absent: audio mode (the pose stays the previous one); `phoneme_target`
-  // (46 coefficients, M p^t) absent: video mode. `previous` is the last frame's state, or
-  // start_state() for the first frame.
+  // (46 coefficients, M p^t) absent: video mode; `closure` in [0, 1] its PhoneWeights::closure.
+  // `previous` is the last frame's state, or start_state() for the first frame.
   Result<FrameState> solve(const Landmarks68* landmarks, const Eigen::VectorXd* phoneme_target,
-                           const FrameState& previous) const;
+                           const FrameState& previous, double closure = 0.0) const;
 
   // A neutral face at `pose` (the identity fit's, typically), with the annotated landmark vertices.
   FrameState start_state(const RigidPose& pose) const;

@@ -39,6 +39,8 @@ class PhonemeTargets {
                                        double audio_duration_s);
   // The 46 unit targets at `time_s`, or nothing when it is past the end of the audio.
   std::optional<Eigen::VectorXd> at(double time_s) const;
+  // How much a closure phone holds the lips and jaw at `time_s` (animation::PhoneWeights::closure).
+  double closure_at(double time_s) const;
   double audio_duration_s() const { return duration_s_; }
 
  private:
@@ -93,9 +95,10 @@ class Tracker {
                                 int height, const TrackerConfig& config = {});
 
   // One frame, in order. `phoneme_target` (46 coefficients, M p^t at the frame's time) absent: the frame
-  // is solved from its landmarks alone. Errors: invalid_argument for a frame of another size; those of
-  // the detector, the identity fit, the transfer and the solve.
-  Result<TrackedFrame> track(const VideoFrame& frame, const Eigen::VectorXd* phoneme_target);
+  // is solved from its landmarks alone; `closure`: PhonemeTargets::closure_at the frame's time. Errors:
+  // invalid_argument for a frame of another size; those of the detector, the identity fit, the transfer
+  // and the solve.
+  Result<TrackedFrame> track(const VideoFrame& frame, const Eigen::VectorXd* phoneme_target, double closure = 0.0);
 
   // The user's face from chosen neutral frames (one, or several views: face::fit_identity on all of
   // them) instead of the first frame with a face; call it before the first track(). Errors:
