@@ -69,6 +69,12 @@ int run_align(const AlignOptions& o) {
       return exit_code_for(e);
     }
   }
+  if (mode == "recognize") {
+    if (auto ready = engine->prepare_recognition(); !ready) {
+      log::error("{}", ready.error().describe());
+      return exit_code_for(ready.error());
+    }
+  }
   const auto t1 = std::chrono::steady_clock::now();
   Result<Alignment> result = Error{ErrorCode::internal, "no mode", {}};
   AlignReport report;
