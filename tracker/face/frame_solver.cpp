@@ -136,7 +136,8 @@ Result<FrameState> FrameSolver::solve(const Landmarks68* landmarks, const Eigen:
     animation::BoxSolverOptions qp_options;
     qp_options.tolerance = 1e-6;
     // All 46 units belong to the lips and jaw: a closure weighs the whole term (animation.h).
-    const double wp = phoneme_target ? config_.phoneme_weight * (1.0 + (config_.closure_weight - 1.0) * closure) : 0.0;
+    const double wp =
+        phoneme_target ? animation::closure_phoneme_weight(config_.phoneme_weight, config_.closure_weight, closure) : 0.0;
     const double ws = config_.smooth_weight;
     const double w1 = phoneme_target ? 0.0 : config_.sparsity_weight;
     FrameState state = previous;

@@ -209,10 +209,7 @@ struct SpeechEngine::Impl {
   }
 
   std::unique_ptr<Decoders> make_decoders() {
-    const auto t0 = std::chrono::steady_clock::now();
-    auto ms_since = [](std::chrono::steady_clock::time_point t) {
-      return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t).count();
-    };
+    Stopwatch clock;
     auto d = std::make_unique<Decoders>();
     auto args = base_args(false);
     // Context-independent phone loop: ~100x faster than the triphone one (0.04 vs 5 x real time here).
@@ -230,7 +227,7 @@ struct SpeechEngine::Impl {
       std::string w = "ph-" + lower(std::string(kPhoneNames[i]));
       if (!has_word(ps, w)) ps_add_word(ps, w.c_str(), std::string(kPhoneNames[i]).c_str(), FALSE);
     }
-    const double aligner_ms = ms_since(t0);
+    const double aligner_ms = clock.lap_ms();
     if (cfg.internal_alignment) {
       // The word grammar only places silences and picks variants before the exact state alignment:
       // scores on every other frame (-ds 2) and from 4 Gaussians halve its cost at no measured loss.
@@ -242,8 +239,9 @@ struct SpeechEngine::Impl {
       d->internal_ok = in::check_layout(ps, why);
       if (!d->internal_ok) log::warn("PocketSphinx internal alignment unavailable ({}); using the grammar route", why);
     }
-    log::debug("speech: decoders made in {:.0f} ms (aligner {:.0f}, grammar {:.0f})", ms_since(t0), aligner_ms,
-               ms_since(t0) - aligner_ms);
+    const double grammar_ms = clock.lap_ms();
+    log::debug("speech: decoders made in {:.0f} ms (aligner {:.0f}, grammar {:.0f})", aligner_ms + grammar_ms, aligner_ms,
+               grammar_ms);
     return d;
   }
 
@@ -296,7 +294,7 @@ struct SpeechEngine::Impl {
 
   ps_decoder_t* recognizer(Decoders& d) {
     if (!d.recognizer) {
-      const auto t0 = std::chrono::steady_clock::now();
+      Stopwatch clock;
       auto args = base_args(true);
       auto num = [](double v) { return fmt::format("{:g}", v); };
       args.insert(args.end(), {"-lm", (dir / "en-us.lm.bin").string(), "-lw", num(cfg.lm_weight), "-beam",
@@ -310,8 +308,7 @@ struct SpeechEngine::Impl {
       d.recognizer = make_decoder(args);
       if (!d.speaker.empty() && !set_transform(d.recognizer.get(), d.speaker))
         fail(ErrorCode::internal, "cannot apply the speaker transform");
-      log::debug("speech: recogniser made in {:.0f} ms",
-                 std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+      log::debug("speech: recogniser made in {:.0f} ms", clock.lap_ms());
     }
     return d.recognizer.get();
   }
@@ -1369,11 +1366,11 @@ Result<SpeechEngine> SpeechEngine::create(SpeechConfig config) {
     }
     if (config.max_utterance_s < 2.0 || config.max_utterance_s > 300.0)
       fail(ErrorCode::invalid_argument, "max_utterance_s must be in [2, 300]");
-    const auto t0 = std::chrono::steady_clock::now();
+    Stopwatch clock;
     auto dict = speech::CmuDict::load(impl->dir / "cmudict-en-us.dict");
     if (!dict) throw Exception(dict.error());
     impl->cmudict = std::move(dict.value());
-    log::debug("speech: cmudict read in {:.0f} ms", std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+    log::debug("speech: cmudict read in {:.0f} ms", clock.lap_ms());
     auto d = impl->make_decoders();
     impl->internal_ok = d->internal_ok;
     impl->give(std::move(d));

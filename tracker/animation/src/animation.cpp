@@ -197,6 +197,10 @@ ChannelVector phoneme_target(const PhonemeMap& map, const PhoneWeights& p) {
   return out;
 }
 
+double closure_phoneme_weight(double w_phoneme, double closure_weight, double closure) {
+  return w_phoneme * (1.0 + (closure_weight - 1.0) * closure);
+}
+
 Result<void> add_audio_terms(const ChannelVector& target, const ChannelVector& prev, const AnimationConfig& config,
                              Eigen::MatrixXd& H, Eigen::VectorXd& g, double closure) {
   const Eigen::Index n = H.rows();
@@ -204,7 +208,7 @@ Result<void> add_audio_terms(const ChannelVector& target, const ChannelVector& p
     return Error{ErrorCode::invalid_argument, "H must be square, g its size, at most 47 channels", "animation"};
   if (!(closure >= 0.0 && closure <= 1.0))
     return Error{ErrorCode::invalid_argument, "closure must be in [0, 1]", "animation"};
-  const double w_closure = config.w_phoneme * (1.0 + (config.closure_weight - 1.0) * closure);
+  const double w_closure = closure_phoneme_weight(config.w_phoneme, config.closure_weight, closure);
   for (Eigen::Index c = 0; c < n; ++c) {
     const double w = articulator_of(static_cast<std::size_t>(c)) == Articulator::tongue ? config.w_phoneme : w_closure;
     H(c, c) += 2.0 * (w + config.w_smooth);

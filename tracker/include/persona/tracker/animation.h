@@ -86,6 +86,11 @@ class Coarticulator {
 // The phoneme term's target M p^t, each channel through its articulator's phone vector.
 ChannelVector phoneme_target(const PhonemeMap& map, const PhoneWeights& p);
 
+// The phoneme term's weight on the lip and jaw channels while a closure phone holds them to `closure`
+// (PhoneWeights::closure): w_p (1 + (closure_weight - 1) closure). The animation stage and the face
+// tracker's phoneme term both weigh by it.
+double closure_phoneme_weight(double w_phoneme, double closure_weight, double closure);
+
 // The phoneme and smoothness terms of one frame's energy, sum_c w_c (b_c - (M p^t)_c)^2 + w_s ||b - b^{t-1}||^2
 // with w_c = w_p (1 + (closure_weight - 1) closure) on the lip and jaw channels and w_p on the tongue,
 // added to a quadratic model 0.5 b^T H b - g^T b (+ const): H += 2 diag(w_c + w_s), g += 2 (w_c target_c +
