@@ -128,6 +128,7 @@ Mouth MouthGauge::measure(const FaceState& face) const {
   m.lip_gap = -std::numeric_limits<double>::infinity();
   for (auto [u, l] : kInnerPairs) m.lip_gap = std::max(m.lip_gap, double(lm(u).y - lm(l).y));
   m.width = glm::length(lm(kCornerL) - lm(kCornerR));
+  m.inner_opening = double(lm(62).y - lm(66).y) / double(glm::length(lm(45) - lm(36)));
   std::vector<glm::vec3> lip;
   for (int v : lower_lip_) lip.push_back(world(face_primitive_, v));
   float best = std::numeric_limits<float>::max();

@@ -27,6 +27,8 @@ struct Mouth {
                            // 62-66, 63-65); <= 0 when they meet or press past each other
   double width = 0;        // corner to corner (iBUG 48-54)
   double lip_to_teeth = 0; // nearest lower-lip vertex to the upper incisors' edge
+  double inner_opening = 0; // the middle inner-lip pair (62-66) over the outer eye corners (36-45): what
+                            // real_faces.h reads from a video's landmarks
 };
 
 // The reference head (or any avatar with its landmark annotation and a jaw joint) as a ruler.

@@ -7,6 +7,7 @@
 #pragma GCC diagnostic ignored "-Wnull-dereference"
 #include <cstdio>
 #include <fstream>
+#include <map>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -41,6 +42,7 @@ struct Condition {
   std::string voice;
   double fps = 30;
   bench::LipSyncTally tally;
+  std::map<std::string, std::pair<double, int>> vowel_level;  // dB against the line's median syllable
 };
 
 std::string report(const std::vector<Condition>& conditions) {
@@ -91,6 +93,20 @@ std::string report(const std::vector<Condition>& conditions) {
     }
     s += "\n";
   }
+  s += "\nMean level of each vowel against its line's median syllable, dB:\n\n| vowel |";
+  for (const Condition& c : conditions) s += " " + c.voice + " " + std::to_string(int(c.fps)) + " |";
+  s += "\n|---|";
+  for (std::size_t i = 0; i < conditions.size(); ++i) s += "---|";
+  s += "\n";
+  for (const auto& [vowel, unused] : conditions.front().vowel_level) {
+    s += "| " + vowel + " |";
+    for (const Condition& c : conditions) {
+      auto it = c.vowel_level.find(vowel);
+      std::snprintf(line, sizeof line, " %+.1f |", it == c.vowel_level.end() ? 0.0 : bench::LipSyncTally::mean(it->second));
+      s += line;
+    }
+    s += "\n";
+  }
   return s;
 }
 
@@ -105,6 +121,7 @@ int main(int argc, char** argv) {
   std::string fps_list = "30,60";
   std::size_t count = 0;
   std::string report_path;
+  bool no_energy = false;
   animation::AnimationConfig stage;
   app.add_option("--sentences", sentences_path, "sentence list, one per line")->capture_default_str();
   app.add_option("--count", count, "use the first N sentences (0: all)");
@@ -114,8 +131,10 @@ int main(int argc, char** argv) {
   app.add_option("--phoneme-map", phoneme_map, "the matrix M")->capture_default_str();
   app.add_option("--closure-weight", stage.closure_weight, "the animation stage's closure weight (1: none)")
       ->capture_default_str();
+  app.add_flag("--no-voice-energy", no_energy, "every phone of a kind opens the same (the stage without JALI's energy)");
   app.add_option("--report", report_path, "write the markdown tables here too");
   CLI11_PARSE(app, argc, argv);
+  stage.voice_energy = !no_energy;
 
   auto sentences = synth::read_sentences(sentences_path);
   auto gauge = bench::MouthGauge::load(avatar);
@@ -130,7 +149,7 @@ int main(int argc, char** argv) {
 
   std::vector<Condition> conditions;
   for (const auto& v : split_list<std::string>(voices))
-    for (double fps : split_list<double>(fps_list)) conditions.push_back({v, fps, {}});
+    for (double fps : split_list<double>(fps_list)) conditions.push_back({v, fps, {}, {}});
   for (const std::string& text : *sentences) {
     for (Condition& c : conditions) {
       auto u = synth::synthesize(text, c.voice);
@@ -142,7 +161,14 @@ int main(int argc, char** argv) {
       a.phones = u->phones;
       animation::AnimationConfig cfg = stage;
       cfg.fps = c.fps;
-      auto frames = animation::animate(a, *map, cfg, u->duration());
+      auto frames = animation::animate_speech(a, *map, cfg, u->samples, u->sample_rate);
+      if (auto e = animation::measure_voice_energy(u->samples, u->sample_rate, a, cfg.energy)) {
+        for (const auto& syl : e->syllables) {
+          auto& [sum, n] = c.vowel_level[a.phones[syl.phone].phone];
+          sum += syl.level_db - e->line_db;
+          ++n;
+        }
+      }
       if (!frames) {
         log::error("{}", frames.error().describe());
         return 1;

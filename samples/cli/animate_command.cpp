@@ -2,6 +2,7 @@
 // as JSON or CSV. With --audio the phones come from the speech stage (known script with --text or
 // --text-file, else recognition); with --alignment from a file `persona align` wrote.
 #include <cmath>
+#include <optional>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -31,12 +32,9 @@ struct AnimateOptions {
   double duration = -1.0;
   double w_phoneme = 15.0;
   double w_smooth = 10.0;
+  double closure_weight = animation::AnimationConfig{}.closure_weight;
+  bool no_voice_energy = false;
 };
-
-// Phones from the audio through the speech stage; the duration is the audio's.
-Result<Alignment> align_audio(const AnimateOptions& o, double& duration) {
-  return align_speech(SpeechRequest{o.audio, o.text, o.text_file, o.mode, o.speaker}, "animate", duration);
-}
 
 int run_animate(const AnimateOptions& o) {
   if (o.audio.empty() == o.alignment.empty()) {
@@ -45,16 +43,24 @@ int run_animate(const AnimateOptions& o) {
   }
   auto map = animation::load_phoneme_map(o.phoneme_map);
   if (!map) return fail_with(map.error());
-  double duration = o.duration;
-  double audio_duration = -1.0;
-  auto alignment = o.audio.empty() ? animation::read_alignment_json(o.alignment) : align_audio(o, audio_duration);
+  // Phones from the audio through the speech stage, or from a saved alignment (no audio: no voice energy).
+  std::optional<AudioClip> clip;
+  if (!o.audio.empty()) {
+    auto loaded = load_audio(o.audio);
+    if (!loaded) return fail_with(loaded.error());
+    clip = std::move(*loaded);
+  }
+  auto alignment = clip ? align_speech(SpeechRequest{o.audio, o.text, o.text_file, o.mode, o.speaker}, *clip, "animate")
+                        : animation::read_alignment_json(o.alignment);
   if (!alignment) return fail_with(alignment.error());
-  if (duration < 0) duration = audio_duration;
   animation::AnimationConfig cfg;
   cfg.fps = o.fps;
   cfg.w_phoneme = o.w_phoneme;
   cfg.w_smooth = o.w_smooth;
-  auto frames = animation::animate(alignment.value(), map.value(), cfg, duration);
+  cfg.closure_weight = o.closure_weight;
+  cfg.voice_energy = !o.no_voice_energy;
+  auto frames = clip ? animation::animate_speech(*alignment, *map, cfg, clip->samples, clip->sample_rate, o.duration)
+                     : animation::animate(*alignment, *map, cfg, o.duration);
   if (!frames) return fail_with(frames.error());
   if (auto w = animation::write_frames(o.out, frames.value(), o.fps); !w) return fail_with(w.error());
   log::info("animate: {} phones -> {} frames at {} fps -> {}", alignment->phones.size(), frames->size(), o.fps, o.out);
@@ -85,6 +91,14 @@ PERSONA_COMMAND(
       sub.add_option("--phoneme-map", o->phoneme_map, "phone-to-units table (JSON)")->capture_default_str();
       sub.add_option("--w-phoneme", o->w_phoneme, "weight of the phoneme term")->check(CLI::NonNegativeNumber)->capture_default_str();
       sub.add_option("--w-smooth", o->w_smooth, "weight of the smoothness term")->check(CLI::NonNegativeNumber)->capture_default_str();
+      sub.add_option("--closure-weight", o->closure_weight,
+                     "how many times the phoneme term weighs on lips and jaw while P B M F V hold them (1: no more)")
+          ->check(CLI::Range(1.0, 1e6))
+          ->capture_default_str();
+      sub.add_flag("--no-voice-energy", o->no_voice_energy,
+                   "every phone of a kind opens the same, however loud or high it is said (default: the voice's "
+                   "loudness and pitch scale each syllable's jaw and lips)")
+          ->needs(audio);
       return [o] { return run_animate(*o); };
     });
 

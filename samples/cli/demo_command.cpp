@@ -90,7 +90,7 @@ int run_demo(const DemoOptions& o) {
   if (!map) return log::error("{}", map.error().describe()), exit_code_for(map.error());
   animation::AnimationConfig config;
   config.fps = o.fps;
-  auto frames = animation::animate(*alignment, *map, config, clip->duration());
+  auto frames = animation::animate_speech(*alignment, *map, config, clip->samples, clip->sample_rate);
   if (!frames) return log::error("{}", frames.error().describe()), exit_code_for(frames.error());
   if (auto w = animation::write_frames((out / "demo_frames.json").string(), *frames, o.fps); !w)
     return log::error("{}", w.error().describe()), kFailed;

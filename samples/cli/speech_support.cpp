@@ -9,13 +9,6 @@
 
 namespace persona::cli {
 
-Result<Alignment> align_speech(const SpeechRequest& o, const std::string& command, double& duration) {
-  auto clip = load_audio(o.audio);
-  if (!clip) return clip.error();
-  duration = clip->duration();
-  return align_speech(o, *clip, command);
-}
-
 Result<Alignment> align_speech(const SpeechRequest& o, const AudioClip& clip, const std::string& command) {
   std::string text = o.text;
   if (!o.text_file.empty()) {

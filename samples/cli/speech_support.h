@@ -16,10 +16,8 @@ struct SpeechRequest {
   std::string speaker;    // speaker profile, or empty
 };
 
-// Aligns the script to the audio (falling back to recognition when they do not match, with a warning
-// from `command`), or recognises; `duration` gets the audio's length in seconds.
-Result<Alignment> align_speech(const SpeechRequest& request, const std::string& command, double& duration);
-// The same for audio already loaded (request.audio is not read): a video's own audio track.
+// Aligns the script to loaded audio (falling back to recognition when they do not match, with a warning
+// from `command`), or recognises. request.audio is not read: the clip may be a video's own audio track.
 Result<Alignment> align_speech(const SpeechRequest& request, const AudioClip& clip, const std::string& command);
 
 }  // namespace persona::cli

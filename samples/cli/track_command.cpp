@@ -42,6 +42,7 @@ struct TrackOptions {
   double w_phoneme = 15.0;
   double w_smooth = 10.0;
   double w_sparsity = face::FrameSolverConfig{}.sparsity_weight;
+  bool no_voice_energy = false;
   double landmark_error = face::kDlibLandmarkError;
   std::string face_model = std::string(PERSONA_ASSETS_BUILD_DIR) + "/face_model.bin";
   double fov_deg = face::PinholeCamera::kDefaultHorizontalFovDeg;
@@ -154,7 +155,13 @@ int run_track(const TrackOptions& o) {
     if (!alignment) return fail_with(alignment.error());
     auto map = animation::load_phoneme_map(o.phoneme_map);
     if (!map) return fail_with(map.error());
-    auto t = face::PhonemeTargets::create(*alignment, *map, audio->duration());
+    std::vector<animation::ArticulationScale> scales;  // the voice's energy per phone (voice_energy.h)
+    if (!o.no_voice_energy) {
+      auto energy = animation::measure_voice_energy(audio->samples, audio->sample_rate, *alignment);
+      if (!energy) return fail_with(energy.error());
+      scales = std::move(energy->phones);
+    }
+    auto t = face::PhonemeTargets::create(*alignment, *map, audio->duration(), scales);
     if (!t) return fail_with(t.error());
     targets.emplace(std::move(*t));
   }
@@ -261,6 +268,9 @@ PERSONA_COMMAND(
       sub.add_option("--w-smooth", o->w_smooth, "weight of the smoothness term")->check(CLI::NonNegativeNumber)->capture_default_str();
       sub.add_option("--w-sparsity", o->w_sparsity, "weight of the sparsity prior in frames without a phoneme term (docs/closed_loop.md)")
           ->check(CLI::NonNegativeNumber)->capture_default_str();
+      sub.add_flag("--no-voice-energy", o->no_voice_energy,
+                   "the phoneme term opens every phone of a kind the same (default: the voice's loudness and pitch "
+                   "scale each syllable's jaw and lips)");
       sub.add_option("--landmark-error", o->landmark_error,
                      "the detector's expected landmark error, a share of the eye-corner distance (the unit of the "
                      "landmark term)")

@@ -9,3 +9,9 @@ if(TARGET persona_lip_sync)
                    LABELS cpu)
   add_dependencies(lip_sync_test persona_reference_head_assets)
 endif()
+
+# The same mouth against real talking faces (../shared/data/grid-dev; skipped without it).
+if(TARGET persona_lip_sync_real)
+  persona_add_test(lip_sync_real_test SOURCES lip_sync_real_test.cpp LIBS persona::lip_sync_real LABELS shared)
+  add_dependencies(lip_sync_real_test persona_reference_head_assets)
+endif()

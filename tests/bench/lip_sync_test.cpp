@@ -63,16 +63,19 @@ void PrintTo(const Case& c, std::ostream* os) { *os << c.voice << " at " << c.fp
 
 class LipSync : public ::testing::TestWithParam<Case> {};
 
-bench::LipSyncTally run(const Case& c) {
+// The harness's sentences through the stage as a user gets it (the voice's energy from flite's audio,
+// its level times `gain`).
+bench::LipSyncTally run(const Case& c, float gain = 1.0f) {
   bench::LipSyncTally tally;
   for (const char* text : {"Bob bought a map of the bay from a vendor.", "Mom made plum jam, a fine brown mix.",
                            "Five people moved above the pub."}) {
-    const auto u = synth::synthesize(text, c.voice).value();
+    auto u = synth::synthesize(text, c.voice).value();
+    for (float& x : u.samples) x *= gain;
     Alignment a;
     a.phones = u.phones;
     animation::AnimationConfig cfg;
     cfg.fps = c.fps;
-    const auto frames = animation::animate(a, phone_map(), cfg, u.duration()).value();
+    const auto frames = animation::animate_speech(a, phone_map(), cfg, u.samples, u.sample_rate).value();
     std::vector<bench::Mouth> mouths;
     for (const FaceState& f : frames) mouths.push_back(gauge().measure(f));
     bench::score_utterance(u.phones, mouths, c.fps, text, tally);
@@ -91,6 +94,17 @@ TEST_P(LipSync, BilabialsCloseLabiodentalsTouchAndVowelsStayOpen) {
   std::printf("bilabials %d, worst gap %.2f mm; labiodentals %d, worst %.2f mm; AA %.1f mm; line ends %d / %d closed\n",
               t.bilabials, t.worst_bilabial_gap, t.labiodentals, t.worst_labiodental,
               bench::LipSyncTally::mean(t.vowel_opening.at("AA")), t.pauses_closed, t.pauses);
+}
+
+// JALI's energy: the same lines said 20 dB softer open less, and their bilabials still close.
+TEST_P(LipSync, ASofterLineOpensLessAndStillCloses) {
+  const bench::LipSyncTally loud = run(GetParam()), soft = run(GetParam(), 0.1f);
+  const double aa_loud = bench::LipSyncTally::mean(loud.vowel_opening.at("AA"));
+  const double aa_soft = bench::LipSyncTally::mean(soft.vowel_opening.at("AA"));
+  std::printf("AA: %.1f mm as flite says it, %.1f mm 20 dB softer\n", aa_loud, aa_soft);
+  EXPECT_LT(aa_soft, 0.85 * aa_loud);
+  EXPECT_EQ(soft.bilabials_closed, soft.bilabials) << "worst: " << soft.worst_bilabial_gap << " mm";
+  EXPECT_EQ(soft.labiodentals_touching, soft.labiodentals) << "worst: " << soft.worst_labiodental << " mm";
 }
 
 INSTANTIATE_TEST_SUITE_P(VoicesAndRates, LipSync,

@@ -5,6 +5,7 @@ add_library(persona_animation
   src/phoneme_map.cpp
   src/box_solver.cpp
   src/animation.cpp
+  src/voice_energy.cpp
   src/animation_io.cpp)
 add_library(persona::animation ALIAS persona_animation)
 target_include_directories(persona_animation PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/../include)

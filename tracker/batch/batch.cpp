@@ -269,7 +269,7 @@ LineResult process_line(const ManifestLine& line, const BatchConfig& config,
     if (!alignment) return done(LineStatus::error, alignment.error().describe());
     animation::AnimationConfig animation_config;
     animation_config.fps = config.fps;
-    auto frames = animation::animate(*alignment, map, animation_config, clip->duration());
+    auto frames = animation::animate_speech(*alignment, map, animation_config, clip->samples, clip->sample_rate);
     if (!frames) return done(LineStatus::error, frames.error().describe());
     const std::string frames_text = config.format == "csv" ? animation::frames_to_csv(*frames)
                                                            : animation::frames_to_json(*frames, config.fps);

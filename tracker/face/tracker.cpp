@@ -13,10 +13,11 @@
 namespace persona::face {
 
 Result<PhonemeTargets> PhonemeTargets::create(const Alignment& alignment, const animation::PhonemeMap& map,
-                                              double audio_duration_s) {
+                                              double audio_duration_s,
+                                              std::span<const animation::ArticulationScale> scales) {
   if (!std::isfinite(audio_duration_s) || audio_duration_s < 0.0)
     return Error{ErrorCode::invalid_argument, "the audio's duration must be finite and non-negative", "PhonemeTargets"};
-  auto coarticulator = animation::Coarticulator::create(alignment);
+  auto coarticulator = animation::Coarticulator::create(alignment, {}, scales);
   if (!coarticulator) return coarticulator.error();
   return PhonemeTargets(std::move(*coarticulator), map, audio_duration_s);
 }

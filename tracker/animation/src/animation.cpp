@@ -46,10 +46,18 @@ Articulator articulator_of(std::size_t channel) {
   }
 }
 
-Result<Coarticulator> Coarticulator::create(const Alignment& alignment, const CoarticulationConfig& config) {
+Result<Coarticulator> Coarticulator::create(const Alignment& alignment, const CoarticulationConfig& config,
+                                            std::span<const ArticulationScale> scales) {
+  if (!scales.empty() && scales.size() != alignment.phones.size())
+    return Error{ErrorCode::invalid_argument, "one articulation scale per phone is needed", "coarticulation"};
+  for (std::size_t i = 0; i < scales.size(); ++i)
+    if (!(scales[i].jaw >= 0.0 && scales[i].lips >= 0.0 && std::isfinite(scales[i].jaw) && std::isfinite(scales[i].lips)))
+      return Error{ErrorCode::invalid_argument, "an articulation scale is negative or not finite",
+                   "coarticulation, phone " + std::to_string(i)};
   struct Raw {
     std::size_t phone;
     double start, end;
+    ArticulationScale scale;
   };
   std::vector<Raw> raw;
   raw.reserve(alignment.phones.size());
@@ -60,7 +68,7 @@ Result<Coarticulator> Coarticulator::create(const Alignment& alignment, const Co
     if (!col) return Error{ErrorCode::invalid_data, "unknown phone (expected a CMU phone or SIL)", where};
     if (!std::isfinite(p.start) || !std::isfinite(p.end) || p.end < p.start)
       return Error{ErrorCode::invalid_data, "phone times are not finite or end before they start", where};
-    if (p.end > p.start) raw.push_back({*col, p.start, p.end});
+    if (p.end > p.start) raw.push_back({*col, p.start, p.end, scales.empty() ? ArticulationScale{} : scales[i]});
   }
   std::stable_sort(raw.begin(), raw.end(), [](const Raw& a, const Raw& b) { return a.start < b.start; });
   // Gaps between phones are silence; overlaps are cut at the later start.
@@ -68,7 +76,7 @@ Result<Coarticulator> Coarticulator::create(const Alignment& alignment, const Co
   double cursor = 0.0;
   for (const Raw& r : raw) {
     Raw cur = r;
-    if (cur.start > cursor + 1e-6) segs.push_back({kSilence, cursor, cur.start});
+    if (cur.start > cursor + 1e-6) segs.push_back({kSilence, cursor, cur.start, {}});
     cur.start = std::max(cur.start, cursor);
     if (cur.end <= cur.start) continue;
     if (!segs.empty() && segs.back().phone == kSilence && cur.phone == kSilence) {
@@ -118,6 +126,7 @@ Result<Coarticulator> Coarticulator::create(const Alignment& alignment, const Co
         s.dominance = {config.glottal_lip_dominance, config.glottal_jaw_dominance, 1.0};
       }
       s.closure = cls == PhoneClass::closure;
+      if (!s.closure) s.scale = r.scale;  // the lips meet however softly a closure is said
       // What follows a phone shapes its tail: a short pause holds it, a medium one relaxes it slowly.
       if (i + 1 < n && segs[i + 1].phone == kSilence && i + 2 < n) {
         const double pause = segs[i + 1].end - segs[i + 1].start;
@@ -137,6 +146,8 @@ Result<Coarticulator> Coarticulator::create(const Alignment& alignment, const Co
 PhoneWeights Coarticulator::weights(double t) const {
   PhoneWeights p;
   for (auto& row : p.w) row.fill(0.0);
+  // Sums of weight x scale per phone column on the lips and the jaw, divided by the weights below.
+  std::array<std::array<double, kNumPhoneColumns>, 2> scaled{};
   // Envelopes extend at most max(onset, decay) beyond a segment, so a window of segments suffices.
   const double reach = std::max({config_.onset_s, config_.onset_protrusion_s, config_.decay_s,
                                  config_.decay_protrusion_s, config_.relax_s}) + 1e-9;
@@ -154,7 +165,12 @@ PhoneWeights Coarticulator::weights(double t) const {
       env = 1.0 - smoothstep(s.full_end, s.fall_end, t);
     }
     for (std::size_t a = 0; a < kNumArticulators; ++a) p.w[a][s.phone] += env * s.dominance[a];
+    scaled[0][s.phone] += env * s.dominance[0] * s.scale.lips;
+    scaled[1][s.phone] += env * s.dominance[1] * s.scale.jaw;
   }
+  for (std::size_t a = 0; a < 2; ++a)
+    for (std::size_t j = 0; j < kNumPhoneColumns; ++j)
+      p.scale[a][j] = p.w[a][j] > 1e-12 ? scaled[a][j] / p.w[a][j] : 1.0;
   for (auto& row : p.w) {
     double sum = 0.0;
     for (double v : row) sum += v;
@@ -180,7 +196,11 @@ PhoneWeights Coarticulator::weights(double t) const {
     for (Articulator a : {Articulator::lips, Articulator::jaw}) {
       auto& row = p.w[static_cast<std::size_t>(a)];
       for (double& v : row) v *= (1.0 - p.closure);
-      row[owner->phone] += p.closure;
+      // The owner at full strength (a closure's own scale is 1): its column's scale is the blend.
+      double& scale = p.scale[static_cast<std::size_t>(a)][owner->phone];
+      const double total = row[owner->phone] + p.closure;
+      scale = (row[owner->phone] * scale + p.closure) / total;
+      row[owner->phone] = total;
     }
   }
   return p;
@@ -189,10 +209,13 @@ PhoneWeights Coarticulator::weights(double t) const {
 ChannelVector phoneme_target(const PhonemeMap& map, const PhoneWeights& p) {
   ChannelVector out = ChannelVector::Zero();
   for (std::size_t c = 0; c < kNumChannels; ++c) {
-    const auto& w = p[articulator_of(c)];
+    const Articulator a = articulator_of(c);
+    const auto& w = p[a];
+    const auto* scale = a == Articulator::tongue ? nullptr : &p.scale[static_cast<std::size_t>(a)];
     double v = 0.0;
-    for (std::size_t j = 0; j < kNumPhoneColumns; ++j) v += map.M(static_cast<Eigen::Index>(c), static_cast<Eigen::Index>(j)) * w[j];
-    out[static_cast<Eigen::Index>(c)] = v;
+    for (std::size_t j = 0; j < kNumPhoneColumns; ++j)
+      v += map.M(static_cast<Eigen::Index>(c), static_cast<Eigen::Index>(j)) * w[j] * (scale ? (*scale)[j] : 1.0);
+    out[static_cast<Eigen::Index>(c)] = std::min(v, 1.0);
   }
   return out;
 }
@@ -218,14 +241,15 @@ Result<void> add_audio_terms(const ChannelVector& target, const ChannelVector& p
 }
 
 Result<std::vector<FaceState>> animate(const Alignment& alignment, const PhonemeMap& map,
-                                       const AnimationConfig& config, double duration_s) {
+                                       const AnimationConfig& config, double duration_s,
+                                       std::span<const ArticulationScale> scales) {
   if (!(config.fps > 0.0 && config.fps <= 1000.0))
     return Error{ErrorCode::invalid_argument, "fps must be in (0, 1000]", "animation"};
   if (!(config.w_phoneme >= 0.0 && config.w_smooth >= 0.0 && config.w_phoneme + config.w_smooth > 0.0))
     return Error{ErrorCode::invalid_argument, "energy weights must be non-negative and not both 0", "animation"};
   if (!(config.closure_weight >= 1.0 && config.closure_weight <= 1e6))
     return Error{ErrorCode::invalid_argument, "closure_weight must be in [1, 1e6]", "animation"};
-  auto co = Coarticulator::create(alignment, config.coarticulation);
+  auto co = Coarticulator::create(alignment, config.coarticulation, scales);
   if (!co) return co.error();
   if (!(duration_s >= 0.0)) {
     duration_s = 0.0;
@@ -263,6 +287,17 @@ Result<std::vector<FaceState>> animate(const Alignment& alignment, const Phoneme
   }
   log::debug("animation: {} frames at {} fps from {} phones", frames, config.fps, alignment.phones.size());
   return out;
+}
+
+Result<std::vector<FaceState>> animate_speech(const Alignment& alignment, const PhonemeMap& map,
+                                              const AnimationConfig& config, std::span<const float> mono, int rate,
+                                              double duration_s) {
+  if (rate <= 0) return Error{ErrorCode::invalid_argument, "the sample rate must be positive", "animation"};
+  const double duration = duration_s >= 0.0 ? duration_s : static_cast<double>(mono.size()) / rate;
+  if (!config.voice_energy) return animate(alignment, map, config, duration);
+  auto energy = measure_voice_energy(mono, rate, alignment, config.energy);
+  if (!energy) return energy.error();
+  return animate(alignment, map, config, duration, energy->phones);
 }
 
 }  // namespace persona::animation

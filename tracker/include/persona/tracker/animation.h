@@ -5,12 +5,14 @@
 // with M the phone-to-units matrix (phoneme_map.h). The model and its constants: docs/animation.md.
 #include <array>
 #include <cstddef>
+#include <span>
 #include <vector>
 
 #include "persona/core/error.h"
 #include "persona/core/face_state.h"
 #include "persona/tracker/phoneme_map.h"
 #include "persona/tracker/phones.h"
+#include "persona/tracker/voice_energy.h"
 
 namespace persona::animation {
 
@@ -53,12 +55,18 @@ struct AnimationConfig {
   // frames at 30 fps; the plain weights reach 1 - 0.4^2 = 84% of it).
   double closure_weight = 10.0;
   CoarticulationConfig coarticulation;
+  // When the audio is at hand (animate_speech), its energy scales each syllable's jaw and lip action.
+  bool voice_energy = true;
+  VoiceEnergyConfig energy;
 };
 
 // p^t: one phone vector per articulator, each non-negative and summing to 1 (column kSilence = rest).
 struct PhoneWeights {
   std::array<std::array<double, kNumPhoneColumns>, kNumArticulators> w{};
   double closure = 0.0;  // in [0, 1]: how much a closure phone (P B M F V) owns the lips and jaw now
+  // The voice's energy (voice_energy.h): how strongly each phone column of w is articulated on the lips
+  // and the jaw now (the mean scale of the phone's segments, weighted as w is); the tongue is not scaled.
+  std::array<std::array<double, kNumPhoneColumns>, 2> scale{};  // [Articulator::lips or jaw][column]
   const std::array<double, kNumPhoneColumns>& operator[](Articulator a) const {
     return w[static_cast<std::size_t>(a)];
   }
@@ -67,8 +75,12 @@ struct PhoneWeights {
 // Evaluates p^t for an alignment at any time.
 class Coarticulator {
  public:
-  // Errors: unknown phone names, non-finite or negative-length times (ErrorCode::invalid_data).
-  static Result<Coarticulator> create(const Alignment& alignment, const CoarticulationConfig& config = {});
+  // `scales`: one per alignment phone (measure_voice_energy), or none (every phone at full strength).
+  // Closure phones keep full strength: the lips meet however softly a B is said.
+  // Errors: unknown phone names, non-finite or negative-length times (ErrorCode::invalid_data); scales
+  // of another count than the phones, or negative or non-finite (invalid_argument).
+  static Result<Coarticulator> create(const Alignment& alignment, const CoarticulationConfig& config = {},
+                                      std::span<const ArticulationScale> scales = {});
   PhoneWeights weights(double time_s) const;
 
  private:
@@ -78,12 +90,14 @@ class Coarticulator {
     double rise_start = 0, full_start = 0, full_end = 0, fall_end = 0;  // trapezoid envelope
     std::array<double, kNumArticulators> dominance{1, 1, 1};
     bool closure = false;  // P B M F V
+    ArticulationScale scale;
   };
   std::vector<Segment> segments_;
   CoarticulationConfig config_;
 };
 
-// The phoneme term's target M p^t, each channel through its articulator's phone vector.
+// The phoneme term's target M p^t, each channel through its articulator's phone vector, each phone's
+// column scaled by its articulation strength (PhoneWeights::scale), at most 1.
 ChannelVector phoneme_target(const PhonemeMap& map, const PhoneWeights& p);
 
 // The phoneme term's weight on the lip and jaw channels while a closure phone holds them to `closure`
@@ -101,8 +115,17 @@ Result<void> add_audio_terms(const ChannelVector& target, const ChannelVector& p
                              Eigen::MatrixXd& H, Eigen::VectorXd& g, double closure = 0.0);
 
 // One FaceState per output frame at time k / fps, k = 0 .. ceil(duration_s * fps) - 1 (at least one
-// frame). duration_s < 0: the alignment's end. The face starts at rest; has_pose is false.
+// frame). duration_s < 0: the alignment's end. The face starts at rest; has_pose is false. `scales`:
+// the voice's energy per phone (measure_voice_energy; Coarticulator::create), or none.
 Result<std::vector<FaceState>> animate(const Alignment& alignment, const PhonemeMap& map,
-                                       const AnimationConfig& config = {}, double duration_s = -1.0);
+                                       const AnimationConfig& config = {}, double duration_s = -1.0,
+                                       std::span<const ArticulationScale> scales = {});
+
+// animate() on the audio the alignment was made from (`mono` at `rate` Hz), with the voice's energy
+// measured from it when config.voice_energy is set. duration_s < 0: the audio's length. Errors:
+// animate's and measure_voice_energy's.
+Result<std::vector<FaceState>> animate_speech(const Alignment& alignment, const PhonemeMap& map,
+                                              const AnimationConfig& config, std::span<const float> mono, int rate,
+                                              double duration_s = -1.0);
 
 }  // namespace persona::animation

@@ -33,10 +33,12 @@ namespace persona::face {
 // from the video alone.
 class PhonemeTargets {
  public:
-  // Errors: those of animation::Coarticulator::create (unknown phones, bad times); invalid_argument
-  // for a negative or non-finite duration.
+  // `scales`: the voice's energy per phone (animation::measure_voice_energy), or none.
+  // Errors: those of animation::Coarticulator::create (unknown phones, bad times, scales);
+  // invalid_argument for a negative or non-finite duration.
   static Result<PhonemeTargets> create(const Alignment& alignment, const animation::PhonemeMap& map,
-                                       double audio_duration_s);
+                                       double audio_duration_s,
+                                       std::span<const animation::ArticulationScale> scales = {});
   // The 46 unit targets at `time_s`, or nothing when it is past the end of the audio.
   std::optional<Eigen::VectorXd> at(double time_s) const;
   // How much a closure phone holds the lips and jaw at `time_s` (animation::PhoneWeights::closure).
