@@ -5,6 +5,8 @@
 // the mouth at rest in pauses, and the mean peak opening of every vowel. Results: docs/lip_sync.md.
 // GCC 12 at -O2 reports a false null dereference inside CLI11's inlined string split.
 #pragma GCC diagnostic ignored "-Wnull-dereference"
+#include <algorithm>
+#include <chrono>
 #include <cstdio>
 #include <fstream>
 #include <map>
@@ -43,7 +45,14 @@ struct Condition {
   double fps = 30;
   bench::LipSyncTally tally;
   std::map<std::string, std::pair<double, int>> vowel_level;  // dB against the line's median syllable
+  std::vector<double> stage_s_per_s, energy_s_per_s;  // seconds per second of audio, per utterance
 };
+
+double median(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  std::nth_element(v.begin(), v.begin() + std::ptrdiff_t(v.size() / 2), v.end());
+  return v[v.size() / 2];
+}
 
 std::string report(const std::vector<Condition>& conditions) {
   std::string s;
@@ -92,6 +101,13 @@ std::string report(const std::vector<Condition>& conditions) {
       s += line;
     }
     s += "\n";
+  }
+  s += "\nTime per second of audio, median over the utterances (one thread): the whole stage "
+       "(animate_speech, with its energy) and the voice's energy alone:\n\n";
+  for (const Condition& c : conditions) {
+    std::snprintf(line, sizeof line, "- %s %.0f fps: stage %.2f ms, energy %.2f ms\n", c.voice.c_str(), c.fps,
+                  1000 * median(c.stage_s_per_s), 1000 * median(c.energy_s_per_s));
+    s += line;
   }
   s += "\nMean level of each vowel against its line's median syllable, dB:\n\n| vowel |";
   for (const Condition& c : conditions) s += " " + c.voice + " " + std::to_string(int(c.fps)) + " |";
@@ -149,7 +165,7 @@ int main(int argc, char** argv) {
 
   std::vector<Condition> conditions;
   for (const auto& v : split_list<std::string>(voices))
-    for (double fps : split_list<double>(fps_list)) conditions.push_back({v, fps, {}, {}});
+    for (double fps : split_list<double>(fps_list)) conditions.push_back({v, fps, {}, {}, {}, {}});
   for (const std::string& text : *sentences) {
     for (Condition& c : conditions) {
       auto u = synth::synthesize(text, c.voice);
@@ -161,8 +177,14 @@ int main(int argc, char** argv) {
       a.phones = u->phones;
       animation::AnimationConfig cfg = stage;
       cfg.fps = c.fps;
+      const auto t0 = std::chrono::steady_clock::now();
       auto frames = animation::animate_speech(a, *map, cfg, u->samples, u->sample_rate);
-      if (auto e = animation::measure_voice_energy(u->samples, u->sample_rate, a, cfg.energy)) {
+      const auto t1 = std::chrono::steady_clock::now();
+      auto energy = animation::measure_voice_energy(u->samples, u->sample_rate, a, cfg.energy);
+      const auto t2 = std::chrono::steady_clock::now();
+      c.stage_s_per_s.push_back(std::chrono::duration<double>(t1 - t0).count() / u->duration());
+      c.energy_s_per_s.push_back(std::chrono::duration<double>(t2 - t1).count() / u->duration());
+      if (auto& e = energy) {
         for (const auto& syl : e->syllables) {
           auto& [sum, n] = c.vowel_level[a.phones[syl.phone].phone];
           sum += syl.level_db - e->line_db;
