@@ -155,37 +155,55 @@ Result<VoiceEnergy> measure_voice_energy(std::span<const float> mono, int rate, 
     s.scale.lips = clamp_scale((1.0 + c.lips_per_db * d + c.lips_per_semitone * st) * line.lips * voicing);
   }
 
-  // Each phone's syllable: the nearest vowel of its word, else the nearest within reach.
+  // Each phone's syllable: the nearest vowel of its word, else the nearest within reach. Words and
+  // vowels are searched by time (sorted copies: a saved alignment need not be in order), so long audio
+  // costs n log n.
   constexpr double kReachS = 0.3;
-  auto word_of = [&](const TimedPhone& p) -> int {
-    const double mid = 0.5 * (p.start + p.end);
-    for (std::size_t w = 0; w < alignment.words.size(); ++w)
-      if (alignment.words[w].start <= mid && mid < alignment.words[w].end) return int(w);
-    return -1;
+  std::vector<std::size_t> words(alignment.words.size());
+  for (std::size_t w = 0; w < words.size(); ++w) words[w] = w;
+  std::sort(words.begin(), words.end(),
+            [&](std::size_t a, std::size_t b) { return alignment.words[a].start < alignment.words[b].start; });
+  auto word_of = [&](double mid) -> int {
+    auto it = std::upper_bound(words.begin(), words.end(), mid,
+                               [&](double t, std::size_t w) { return t < alignment.words[w].start; });
+    if (it == words.begin()) return -1;
+    const std::size_t w = *std::prev(it);
+    return mid < alignment.words[w].end ? int(w) : -1;
   };
-  std::vector<int> syllable_word;
-  for (const SyllableEnergy& s : out.syllables) syllable_word.push_back(word_of(phones[s.phone]));
+  auto mid_of = [](const TimedPhone& p) { return 0.5 * (p.start + p.end); };
+  struct Nucleus {
+    double mid;
+    int word;
+    std::size_t syllable;
+  };
+  std::vector<Nucleus> nuclei;
+  for (std::size_t k = 0; k < out.syllables.size(); ++k) {
+    const double mid = mid_of(phones[out.syllables[k].phone]);
+    nuclei.push_back({mid, word_of(mid), k});
+  }
+  std::sort(nuclei.begin(), nuclei.end(), [](const Nucleus& a, const Nucleus& b) { return a.mid < b.mid; });
   for (std::size_t i = 0; i < phones.size(); ++i) {
     const TimedPhone& p = phones[i];
     if (p.phone == "SIL") continue;
-    const double mid = 0.5 * (p.start + p.end);
-    const int word = word_of(p);
-    int best = -1;
-    double best_d = std::numeric_limits<double>::infinity();
+    const double mid = mid_of(p);
+    const int word = word_of(mid);
+    // Candidates: within reach, or anywhere in the phone's word.
+    const double from = word >= 0 ? std::min(mid - kReachS, alignment.words[std::size_t(word)].start) : mid - kReachS;
+    const double to = word >= 0 ? std::max(mid + kReachS, alignment.words[std::size_t(word)].end) : mid + kReachS;
+    const Nucleus* best = nullptr;
     bool best_same_word = false;
-    for (std::size_t k = 0; k < out.syllables.size(); ++k) {
-      const TimedPhone& v = phones[out.syllables[k].phone];
-      const double d = std::abs(0.5 * (v.start + v.end) - mid);
-      const bool same = word >= 0 && syllable_word[k] == word;
+    auto it = std::lower_bound(nuclei.begin(), nuclei.end(), from, [](const Nucleus& n, double t) { return n.mid < t; });
+    for (; it != nuclei.end() && it->mid <= to; ++it) {
+      const double d = std::abs(it->mid - mid);
+      const bool same = word >= 0 && it->word == word;
       if (!same && d > kReachS) continue;
-      if ((same && !best_same_word) || (same == best_same_word && d < best_d)) {
-        best = int(k);
-        best_d = d;
+      if (!best || (same && !best_same_word) || (same == best_same_word && d < std::abs(best->mid - mid))) {
+        best = &*it;
         best_same_word = same;
       }
     }
-    out.phones[i] = best >= 0 ? out.syllables[std::size_t(best)].scale
-                              : ArticulationScale{clamp_scale(line.jaw), clamp_scale(line.lips)};
+    out.phones[i] = best ? out.syllables[best->syllable].scale
+                         : ArticulationScale{clamp_scale(line.jaw), clamp_scale(line.lips)};
   }
   log::debug("voice energy: {} syllables, line {:.1f} dBFS (nominal {:.1f}), F0 {:.0f} Hz", out.syllables.size(),
              out.line_db, c.nominal_db, out.line_f0_hz);
