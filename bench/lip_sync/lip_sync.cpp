@@ -192,6 +192,13 @@ void score_utterance(const std::vector<TimedPhone>& phones, const std::vector<Mo
       ++tally.pauses;
       tally.pauses_closed += gap <= kClosedGapMm;
       tally.pause_gap_sum += gap;
+      if (gap > tally.worst_pause_gap) {
+        tally.worst_pause_gap = gap;
+        char where[96];
+        std::snprintf(where, sizeof where, "%.2f mm at %.3f s, %.0f ms of silence after ", gap, double(k) / fps,
+                      1000 * (ph.end - ph.start));
+        tally.worst_pause = where + (&ph == &phones.front() ? std::string("nothing") : (&ph - 1)->phone) + " in '" + text + "'";
+      }
     }
     if (is_vowel(p)) {
       auto& s = tally.vowel_opening[p];

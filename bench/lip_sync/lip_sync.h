@@ -64,6 +64,8 @@ struct LipSyncTally {
   // middle of every pause inside a line that lasts at least kRestingPauseS.
   int pauses = 0, pauses_closed = 0;
   double pause_gap_sum = 0;
+  double worst_pause_gap = -1e9;
+  std::string worst_pause;  // where: "<t> s, <pause> ms of silence after <phone>, in '<text>'"
 
   double closure_rate() const { return bilabials ? double(bilabials_closed) / bilabials : 0.0; }
   double labiodental_rate() const { return labiodentals ? double(labiodentals_touching) / labiodentals : 0.0; }

@@ -70,6 +70,8 @@ std::string report(const std::vector<Condition>& conditions) {
   }
   s += "\nWorst bilabial per condition:\n\n";
   for (const Condition& c : conditions) s += "- " + c.voice + " " + std::to_string(int(c.fps)) + " fps: " + c.tally.worst_bilabial + "\n";
+  s += "\nWorst rest (line end or long pause) per condition:\n\n";
+  for (const Condition& c : conditions) s += "- " + c.voice + " " + std::to_string(int(c.fps)) + " fps: " + c.tally.worst_pause + "\n";
   s += "\nMouth width mm (rounded: narrowest frame of the phone; spread: widest):\n\n| voice | fps |";
   const char* widths[] = {"OW", "UW", "W", "IY", "EH"};
   for (const char* w : widths) s += std::string(" ") + w + " |";
