@@ -1,5 +1,5 @@
 # The generated reference head (assets/reference_head). Geometry and face-model tests run on the CPU;
-# the dlib judge renders through the engine (label vulkan).
+# the dlib judge and the mouth close-ups render through the engine (label vulkan).
 if(PERSONA_SANITIZE_ONLY OR NOT TARGET persona_reference_head_assets)
   return()
 endif()
@@ -23,6 +23,12 @@ if(TARGET persona_engine)
   else()
     target_compile_definitions(reference_head_dlib_tests PRIVATE PERSONA_CLI="")
   endif()
+
+  persona_add_test(reference_head_mouth_tests
+    SOURCES reference_head_mouth_test.cpp
+    LIBS persona::reference_head persona::engine glm::glm
+    LABELS vulkan)
+  add_dependencies(reference_head_mouth_tests persona_reference_head_assets)
 endif()
 
 persona_add_test(viseme_tests

@@ -21,12 +21,11 @@
 #include "persona/engine/engine.h"
 #include "persona/engine/gltf_loader.h"
 #include "persona/engine/retarget.h"
+#include "reference_head_rig.h"
 #include "support/test_env.h"
 
 namespace persona {
 namespace {
-
-const std::string kHead = std::string(PERSONA_ASSETS_BUILD_DIR) + "/reference_head.glb";
 
 struct Case {
   const char* name;
@@ -39,14 +38,9 @@ void PrintTo(const Case& c, std::ostream* os) {
   *os << c.name << " (yaw " << c.yaw << ", pitch " << c.pitch << ", max error " << c.max_error << ")";
 }
 
-struct Judge {
+struct Judge : test::HeadRig {
   dlib::frontal_face_detector detector = dlib::get_frontal_face_detector();
   dlib::shape_predictor predictor;
-  std::shared_ptr<AvatarAsset> asset;
-  LandmarkAnnotation annotation;
-  std::unique_ptr<Engine> engine;
-  AvatarId id = 0;
-  std::string broken;  // why the judge could not be set up: a broken machine, which fails every test
 };
 
 Judge& judge() {
@@ -57,21 +51,7 @@ Judge& judge() {
       return x;
     }
     dlib::deserialize(PERSONA_DLIB_LANDMARK_MODEL) >> x.predictor;
-    auto a = load_gltf(kHead);
-    if (!a) throw std::runtime_error(a.error().describe());
-    x.asset = *a;
-    auto an = read_landmark_annotation(kHead);
-    if (!an) throw std::runtime_error(an.error().describe());
-    x.annotation = *an;
-    auto e = Engine::create();
-    if (!e) {
-      x.broken = "no Vulkan device (mesa-vulkan-drivers installs lavapipe): " + e.error().describe();
-      return x;
-    }
-    x.engine = std::move(*e);
-    auto id = x.engine->add_avatar(x.asset);
-    if (!id) throw std::runtime_error(id.error().describe());
-    x.id = *id;
+    test::load_head_rig(x);
     return x;
   }();
   return j;
@@ -198,7 +178,7 @@ TEST(ReferenceHeadCli, RenderWritesLandmarks) {
   const std::string json = (test::test_temp_dir() / "reference_head_cli_landmarks.json").string();
   const std::string png = (test::test_temp_dir() / "reference_head_cli.png").string();
   std::filesystem::remove(json);
-  const std::string cmd = std::string("\"") + PERSONA_CLI + "\" --log-level warn render --avatar \"" + kHead +
+  const std::string cmd = std::string("\"") + PERSONA_CLI + "\" --log-level warn render --avatar \"" + test::kReferenceHead +
                           "\" --size 640x480 --out \"" + png + "\" --landmarks-out \"" + json + "\"";
   ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
   std::ifstream in(json);

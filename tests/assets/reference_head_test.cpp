@@ -128,6 +128,88 @@ TEST(ReferenceHead, JawOpenOpensTheInnerLips) {
   EXPECT_GT(moved, 25.0f);
 }
 
+// The mouth slit's vertex pairs (upper and lower lip copies of one rest position).
+std::vector<std::pair<std::size_t, std::size_t>> mouth_slit_pairs() {
+  auto rest = skin_mm({});
+  std::vector<std::pair<std::size_t, std::size_t>> pairs;
+  for (std::size_t i = 0; i < rest.size(); ++i) {
+    if (std::abs(rest[i].y + 58.0f) > 1.0f || rest[i].z < 50.0f) continue;
+    for (std::size_t k = i + 1; k < std::min(rest.size(), i + 3); ++k)
+      if (glm::length(rest[k] - rest[i]) < 1e-3f) pairs.emplace_back(i, k);
+  }
+  return pairs;
+}
+
+TEST(ReferenceHead, MouthCloseWithJawOpenClosesTheWholeSlit) {
+  const auto pairs = mouth_slit_pairs();
+  ASSERT_GE(pairs.size(), 20u);
+  for (float w : {0.3f, 0.6f, 1.0f}) {
+    auto open = skin_mm({{Arkit::jawOpen, w}});
+    auto closed = skin_mm({{Arkit::jawOpen, w}, {Arkit::mouthClose, w}});
+    float widest_open = 0, widest_closed = 0;
+    for (auto [a, b] : pairs) {
+      widest_open = std::max(widest_open, glm::length(open[a] - open[b]));
+      widest_closed = std::max(widest_closed, glm::length(closed[a] - closed[b]));
+    }
+    EXPECT_GT(widest_open, 20.0f * w) << w;
+    // Corner to corner, not only in the middle.
+    EXPECT_LT(widest_closed, 0.5f) << w;
+  }
+  // The closed lips stay in front of the upper teeth (the upper lip comes straight down).
+  auto closed = skin_mm({{Arkit::jawOpen, 1.0f}, {Arkit::mouthClose, 1.0f}});
+  auto teeth = skin_mm({}, 3);
+  float teeth_front = -1e9f;
+  for (const auto& p : teeth) teeth_front = std::max(teeth_front, p.z);
+  EXPECT_GT(lm(closed, 51).z, teeth_front + 2.0f);
+}
+
+TEST(ReferenceHead, TeethAndTongueSitInTheMouth) {
+  auto teeth = skin_mm({}, 3), tongue = skin_mm({}, 4);
+  // The lower arch is skinned to the jaw, the upper one to the head.
+  const auto& a = *loaded().asset;
+  const auto& rest_teeth = mesh().primitives[3];
+  auto on_jaw = [&](std::size_t i) {
+    const glm::uvec4 j = rest_teeth.joints[i];
+    const glm::vec4 w = rest_teeth.weights[i];
+    float jaw = 0;
+    for (int k = 0; k < 4; ++k)
+      if (a.nodes[std::size_t(a.skins[0].joints[j[k]])].name == "jaw") jaw += w[k];
+    return jaw > 0.5f;
+  };
+  float upper_edge = 1e9f, lower_edge = -1e9f, lower_inner = 1e9f;
+  for (std::size_t i = 0; i < teeth.size(); ++i) {
+    const bool lower = on_jaw(i);
+    if (std::abs(teeth[i].x) > 5.0f) continue;
+    if (lower) {
+      lower_edge = std::max(lower_edge, teeth[i].y);
+      lower_inner = std::min(lower_inner, teeth[i].z);
+    } else {
+      upper_edge = std::min(upper_edge, teeth[i].y);
+    }
+  }
+  // The upper incisors show below the stomion (-58 mm) as soon as the lips part; the lower ones stay
+  // below them.
+  EXPECT_LT(upper_edge, -59.5f);
+  EXPECT_LT(lower_edge, upper_edge);
+  // The tongue lies behind the lower incisors.
+  float tongue_front = -1e9f;
+  for (const auto& p : tongue) tongue_front = std::max(tongue_front, p.z);
+  EXPECT_LT(tongue_front, lower_inner);
+}
+
+TEST(ReferenceHead, JawOpenLeavesTheNeck) {
+  auto rest = skin_mm({});
+  auto open = skin_mm({{Arkit::jawOpen, 1.0f}});
+  float neck = 0;
+  for (std::size_t i = 0; i < rest.size(); ++i) {
+    // The mandible's lower border seen from the front (the generator's mandible_y).
+    const float t = std::min(std::abs(rest[i].x) / 48.0f, 1.0f);
+    const float border = -105.0f + 30.0f * t * t * (1.2f - 0.2f * t);
+    if (rest[i].y < border - 16.0f) neck = std::max(neck, glm::length(open[i] - rest[i]));
+  }
+  EXPECT_LT(neck, 0.1f) << "the neck moves with the jaw";
+}
+
 TEST(ReferenceHead, BlinkClosesTheLids) {
   for (auto [blink, up1, up2, lo1, lo2] :
        {std::tuple{Arkit::eyeBlinkRight, 37, 38, 41, 40}, std::tuple{Arkit::eyeBlinkLeft, 43, 44, 47, 46}}) {
@@ -190,7 +272,7 @@ TEST(ReferenceHead, LeftShapesMoveTheSubjectsLeft) {
 // Where each shape may move vertices (mm, rest positions); everything else must stay within 0.3 mm.
 bool in_region(std::string_view n, const glm::vec3& p, int prim) {
   bool eye_near = std::abs(std::abs(p.x) - 32.0f) < 30.0f && std::abs(p.y - 10.0f) < 30.0f;
-  if (n == "tongueOut") return prim == 4;
+  if (n == "tongueOut") return prim == 4 || p.y < 10.0f;  // the tongue, and the jaw opening a little for it
   if (n.starts_with("eyeLook") || n.starts_with("eyeBlink") || n.starts_with("eyeSquint") || n.starts_with("eyeWide"))
     return eye_near && p.z > 40.0f;
   if (n.starts_with("brow")) return p.y > 10.0f && p.y < 90.0f && p.z > 30.0f;

@@ -174,7 +174,7 @@ Mesh make_eye(const glm::vec3& c, const std::string& name) {
 void add_teeth_arch(Mesh& m, float y_gum, float y_edge, float z_front, float radius, float v0, float v1) {
   const int n = 40;
   int base = int(m.pos.size());
-  const float thick = 6.0f;
+  const float thick = 4.5f;  // thicker reads as a white slab from above
   // Four rails: outer gum, outer edge, inner edge, inner gum.
   for (int k = 0; k <= n; ++k) {
     float a = -1.75f + 3.5f * float(k) / float(n);
@@ -224,6 +224,103 @@ void add_ellipsoid(Mesh& m, glm::vec3 c, glm::vec3 r, float y_min_frac, bool inw
   }
 }
 
+
+// The mouth cavity: a sack whose rim is the mouth slit itself (upper rim on the upper lip's edge,
+// lower rim on the lower lip's, meeting at the corners), so that nothing but the cavity shows
+// through the opening at any weight. Each column of the slit is one cross-section running from the
+// upper rim over the palate, down the throat and along the floor back to the lower rim; the two
+// corner cross-sections are closed with fans. The teeth pass through its walls as through gums.
+void build_mouth_cavity(Head& h, int mouth_row, const std::vector<float>& frontness) {
+  const SkinInfo& info = h.info;
+  const Mesh& skin = h.parts[int(Part::skin)];
+  Mesh& mouth = h.parts[int(Part::mouth)];
+  mouth.name = "mouth";
+  // Slit columns plus one shared corner vertex on each side, ordered along +x.
+  std::vector<int> cols;
+  for (int i = 0; i < info.cols - 1; ++i) {
+    int k = mouth_row * info.cols + i;
+    if (frontness[k] < 0.3f || std::abs(skin.pos[info.up[k]].x) > kMouthX + 6.0f) continue;
+    cols.push_back(i);
+  }
+  std::sort(cols.begin(), cols.end(), [&](int a, int b) {
+    return skin.pos[info.up[mouth_row * info.cols + a]].x < skin.pos[info.up[mouth_row * info.cols + b]].x;
+  });
+  auto split = [&](std::size_t c) {
+    const int k = mouth_row * info.cols + cols[c];
+    return info.up[k] != info.down[k];
+  };
+  std::vector<int> slit;
+  for (std::size_t c = 0; c < cols.size(); ++c)
+    if (split(c) || (c + 1 < cols.size() && split(c + 1)) || (c > 0 && split(c - 1)))
+      slit.push_back(mouth_row * info.cols + cols[c]);
+  // Cross-section (y, z) control points after the rim, relative to the stomion row; the rim itself
+  // is the lip vertex. Upper half first, then the lower half back to the rim.
+  const glm::vec2 section[] = {{5.0f, 86.0f},  {11.0f, 77.0f}, {13.0f, 58.0f},  {7.0f, 38.0f},  {-5.0f, 32.0f},
+                               {-15.0f, 38.0f}, {-18.0f, 58.0f}, {-15.0f, 76.0f}, {-7.0f, 85.0f}};
+  constexpr int kSection = sizeof(section) / sizeof(section[0]);
+  constexpr float kLipZ = 91.0f;  // the stomion's depth the section's z values are given for
+  constexpr int kSub = 3;                         // samples per control interval
+  constexpr int kRing = (kSection + 1) * kSub + 1;  // rim .. rim
+  const glm::vec3 centre{0.0f, kMouthY - 3.0f, 58.0f};
+  std::vector<std::vector<int>> ring_of(slit.size());
+  for (std::size_t c = 0; c < slit.size(); ++c) {
+    const int up = info.up[slit[c]], down = info.down[slit[c]];
+    const glm::vec3 rim = skin.pos[up];
+    std::vector<glm::vec3> ctrl{rim};
+    // Deeper, the cavity widens towards the cheeks and narrows again in the throat.
+    for (int k = 0; k < kSection; ++k) {
+      float depth = std::sin(kPi * float(k + 1) / float(kSection + 1));
+      ctrl.push_back({rim.x * (1.0f + 0.25f * depth), kMouthY + section[k].x, rim.z + section[k].y - kLipZ});
+    }
+    ctrl.push_back(rim);
+    for (int r = 0; r < kRing; ++r) {
+      float t = float(r) / float(kSub);
+      int seg = std::min(int(t), int(ctrl.size()) - 2);
+      float f = t - float(seg);
+      auto at = [&](int q) { return ctrl[std::size_t(std::clamp(q, 0, int(ctrl.size()) - 1))]; };
+      glm::vec3 p0 = at(seg - 1), p1 = at(seg), p2 = at(seg + 1), p3 = at(seg + 2);
+      glm::vec3 p = 0.5f * ((2.0f * p1) + (-p0 + p2) * f + (2.0f * p0 - 5.0f * p1 + 4.0f * p2 - p3) * f * f +
+                            (-p0 + 3.0f * p1 - 3.0f * p2 + p3) * f * f * f);
+      float phi = float(r) / float(kRing - 1);  // 0 upper rim, 1 lower rim
+      bool upper = phi < 0.5f;
+      ring_of[c].push_back(int(mouth.pos.size()));
+      mouth.pos.push_back(r == 0 || r == kRing - 1 ? rim : p);
+      float depth = 1.0f - std::abs(2.0f * phi - 1.0f);  // 0 at the rims, 1 in the throat
+      mouth.uv.push_back({0.75f + 0.25f * float(c) / float(slit.size() - 1), 0.75f + 0.25f * depth});
+      h.mouth_rim.push_back(upper ? up : down);
+      // The wall near the lips moves with them; deeper it moves with the palate or the jaw.
+      h.mouth_attach.push_back(1.0f - smoothstep(0.0f, 0.3f, depth));
+    }
+  }
+  auto facing_in = [&](std::uint32_t a, std::uint32_t b, std::uint32_t c) {
+    glm::vec3 n = glm::cross(mouth.pos[b] - mouth.pos[a], mouth.pos[c] - mouth.pos[a]);
+    return glm::dot(n, centre - (mouth.pos[a] + mouth.pos[b] + mouth.pos[c]) / 3.0f) >= 0.0f;
+  };
+  auto tri = [&](int a, int b, int c) {
+    if (a == b || b == c || a == c) return;
+    if (!facing_in(std::uint32_t(a), std::uint32_t(b), std::uint32_t(c))) std::swap(b, c);
+    mouth.tri.insert(mouth.tri.end(), {std::uint32_t(a), std::uint32_t(b), std::uint32_t(c)});
+  };
+  for (std::size_t c = 0; c + 1 < slit.size(); ++c)
+    for (int r = 0; r + 1 < kRing; ++r) {
+      int a = ring_of[c][std::size_t(r)], b = ring_of[c + 1][std::size_t(r)];
+      int cc = ring_of[c + 1][std::size_t(r + 1)], d = ring_of[c][std::size_t(r + 1)];
+      tri(a, b, cc);
+      tri(a, cc, d);
+    }
+  // Close the two corner cross-sections with fans about their centroids.
+  for (std::size_t c : {std::size_t(0), slit.size() - 1}) {
+    glm::vec3 mid{0.0f};
+    for (int v : ring_of[c]) mid += mouth.pos[std::size_t(v)];
+    mid /= float(ring_of[c].size());
+    int m = int(mouth.pos.size());
+    mouth.pos.push_back(mid);
+    mouth.uv.push_back({0.75f + 0.25f * float(c) / float(slit.size() - 1), 1.0f});
+    h.mouth_rim.push_back(info.up[slit[c]]);
+    h.mouth_attach.push_back(0.0f);
+    for (int r = 0; r + 1 < kRing; ++r) tri(m, ring_of[c][std::size_t(r)], ring_of[c][std::size_t(r + 1)]);
+  }
+}
 }  // namespace
 
 float lid_upper(float ax) {
@@ -239,28 +336,28 @@ float lid_lower(float ax) {
   return kLidDown * std::pow(4.0f * t * (1.0f - t), 0.9f);
 }
 
-float jaw_mask(const glm::vec3& p, int sgn_hint) {
+float jaw_mask(const glm::vec3& p, int lip_side) {
+  // Signed distance below the jaw's boundary (mm): the mouth line between the corners; beyond them the
+  // boundary rises smoothly onto the ray from the condyle through the lips, so that the skin beside
+  // the corners stretches instead of shearing along one row.
   float dy = p.y - kCondyle.y, dz = p.z - kCondyle.z;
   float psi = std::atan2(dy, dz);
   const float psi_m = std::atan2(kMouthY - kCondyle.y, 90.0f - kCondyle.z);
-  float r = std::sqrt(dy * dy + dz * dz);
-  float s = r * (psi_m - psi);  // > 0 below the mouth line
+  float s_ray = std::sqrt(dy * dy + dz * dz) * (psi_m - psi);
   float ax = std::abs(p.x);
-  float b = 2.5f + 0.45f * std::max(0.0f, ax - kMouthX);
-  float sgn = s >= 0 ? 1.0f : -1.0f;
-  float lip = 0.0f;
-  if (sgn_hint != 0) {
-    sgn = float(sgn_hint);
-    lip = 1.0f - smoothstep(kMouthX - 3.0f, kMouthX + 5.0f, ax);
+  float out = smoothstep(kMouthX, kMouthX + 20.0f, ax);
+  float s = (1.0f - out) * (kMouthY - p.y) + out * s_ray;
+  float b = 3.0f + 0.45f * std::max(0.0f, ax - kMouthX);
+  float w = 0.5f + 0.5f * (s >= 0 ? 1.0f : -1.0f) * smoothstep(0.0f, b, std::abs(s));
+  // The lips move rigidly with their side in the middle and share the corner's half weight at the
+  // corners: the opening is a lens that closes at the corners.
+  if (lip_side != 0) {
+    float lip = 1.0f - smoothstep(kMouthX - 10.0f, kMouthX - 1.0f, ax);
+    w += lip * ((lip_side > 0 ? 1.0f : 0.0f) - w);
   }
-  float w = 0.5f + 0.5f * sgn * std::max(lip, smoothstep(0.0f, b, std::abs(s)));
-  if (sgn_hint == 2) w = 0.5f;
-  // Fade out below the mandible's lower border and behind the ramus.
-  glm::vec2 a{72.0f, -104.0f}, e = glm::vec2{0.0f, -78.0f} - a;
-  glm::vec2 n = glm::normalize(glm::vec2{e.y, -e.x});
-  if (n.y < 0) n = -n;
-  float below = -glm::dot(glm::vec2{p.z, p.y} - a, n);
-  w *= 1.0f - smoothstep(0.0f, 22.0f, below);
+  // The neck does not follow the jaw: the weight falls off on the underside of the chin, just across
+  // the mandible's lower border, and is zero on the neck (a wider fade drags a ring of neck along).
+  w *= 1.0f - smoothstep(-4.0f, 12.0f, mandible_y(ax) - p.y);
   w *= smoothstep(-14.0f, 4.0f, p.z);
   return std::clamp(w, 0.0f, 1.0f);
 }
@@ -417,7 +514,7 @@ Head build_geometry() {
     if (std::abs(p.x) < kMouthX + 8.0f && std::abs(p.y - kMouthY) < 14.0f && p.z > 50.0f) {
       if (j < rows.mouth) hint = 1;
       else if (j > rows.mouth) hint = -1;
-      else hint = info.side[v] == -1 ? 1 : (info.side[v] == 1 ? -1 : (std::abs(p.x) < kMouthX + 1.0f ? 2 : 0));
+      else hint = -info.side[v];  // the lower copy of the slit (-1) goes with the jaw
     }
     info.jaw[v] = jaw_mask(p, hint);
   }
@@ -429,15 +526,16 @@ Head build_geometry() {
   h.parts[int(Part::eye_right)] = make_eye({-kEyeX, kEyeY, kEyeballZ}, "eye_R");
   Mesh& teeth = h.parts[int(Part::teeth)];
   teeth.name = "teeth";
-  add_teeth_arch(teeth, kMouthY + 8.0f, kMouthY - 0.8f, 88.0f, 23.0f, 0.78f, 0.86f);
+  // The upper incisors reach 2 mm below the stomion, so that they show as soon as the lips part; the
+  // lower edge stays below them (no overlap with the jaw closed).
+  add_teeth_arch(teeth, kMouthY + 8.0f, kMouthY - 2.0f, 88.0f, 23.0f, 0.78f, 0.86f);
   std::size_t upper_teeth = teeth.pos.size();
-  add_teeth_arch(teeth, kMouthY - 9.0f, kMouthY - 1.0f, 86.5f, 22.0f, 0.97f, 0.89f);
+  add_teeth_arch(teeth, kMouthY - 10.0f, kMouthY - 2.5f, 86.5f, 22.0f, 0.97f, 0.89f);
   Mesh& tongue = h.parts[int(Part::tongue)];
   tongue.name = "tongue";
-  add_ellipsoid(tongue, {0, kMouthY - 9.0f, 62.0f}, {17.0f, 7.0f, 22.0f}, 0.0f, false, {0.5f, 0.75f}, {0.75f, 1.0f});
-  Mesh& mouth = h.parts[int(Part::mouth)];
-  mouth.name = "mouth";
-  add_ellipsoid(mouth, {0, kMouthY - 4.0f, 60.0f}, {25.0f, 20.0f, 27.0f}, -1.0f, true, {0.75f, 0.75f}, {1.0f, 1.0f});
+  // Behind the lower incisors' inner face (82 mm) and below their edge.
+  add_ellipsoid(tongue, {0, kMouthY - 10.0f, 58.0f}, {17.0f, 7.0f, 22.0f}, 0.0f, false, {0.5f, 0.75f}, {0.75f, 1.0f});
+  build_mouth_cavity(h, rows.mouth, frontness);
 
   // Joints.
   h.joint_pos[kNeck] = {0, -150, -12};
@@ -461,7 +559,10 @@ Head build_geometry() {
       if (pi == int(Part::skin)) jw = info.jaw[v];
       else if (pi == int(Part::teeth)) jw = v >= upper_teeth ? 1.0f : 0.0f;
       else if (pi == int(Part::tongue)) jw = 1.0f;
-      else jw = smoothstep(kMouthY + 2.0f, kMouthY - 10.0f, p.y);
+      else {
+        const float a = h.mouth_attach[v];
+        jw = a * info.jaw[std::size_t(h.mouth_rim[v])] + (1 - a) * smoothstep(kMouthY + 2.0f, kMouthY - 10.0f, p.y);
+      }
       float nw = (1 - jw) * neck_w(p);
       w[kJaw] = jw;
       w[kNeck] = nw;

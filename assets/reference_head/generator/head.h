@@ -47,6 +47,9 @@ inline float mandible_y(float ax) {
   return -105.0f + 30.0f * t * t * (1.2f - 0.2f * t);
 }
 inline const glm::vec3 kCondyle{0.0f, -6.0f, 12.0f};  // jaw hinge axis (along x) through this point
+// Where jawOpen's rotation turns about (along x): the condyle's forward glide during opening puts
+// the instantaneous centre of rotation on the ramus, about 24 mm below the condyles.
+inline const glm::vec3 kJawPivot{0.0f, -30.0f, 14.0f};
 
 enum class Part : int { skin = 0, eye_left, eye_right, teeth, tongue, mouth };
 inline constexpr int kNumParts = 6;
@@ -91,6 +94,10 @@ struct Head {
   std::array<int, kNumJoints> joint_parent{};
   int tex_size = 1024;
   std::vector<std::uint8_t> texture;               // RGBA8 atlas
+  // Per mouth-cavity vertex: the lip (skin) vertex its wall hangs from and how much it follows that
+  // lip (1 on the rim, 0 deep in the mouth), so that the cavity moves with every lip shape.
+  std::vector<int> mouth_rim;
+  std::vector<float> mouth_attach;
 };
 
 // Lid margin heights relative to the slit row at |x| (0 outside the fissure).
@@ -115,7 +122,8 @@ float lip_upper_height(float ax);
 float lip_lower_height(float ax);
 float brow_center_y(float ax);
 float brow_half_thickness(float ax);
-float jaw_mask(const glm::vec3& p, int side_hint);
+// Jaw weight of a skin point; lip_side is +1 for the lower lip and -1 for the upper lip near the slit.
+float jaw_mask(const glm::vec3& p, int lip_side);
 
 // The reference camera the default contour annotation is chosen for (mm): frontal, at eye height.
 inline const glm::vec3 kRefCamera{0.0f, -20.0f, 650.0f};

@@ -60,11 +60,17 @@ float mouth_area(const glm::vec3& p, float sx = 24.0f, float sy = 11.0f) {
   return std::exp(-0.5f * ux * ux * ux * ux) * std::exp(-0.5f * uy * uy) * front(p);
 }
 
+// The jaw opens about the ramus (kJawPivot), not about the condyle: the condyle glides forward as the
+// jaw opens, so the jaw's angle and lower border barely travel back over the neck.
 glm::vec3 jaw_rotation(const glm::vec3& p, float deg) {
-  return rotate_about(p, kCondyle, {1, 0, 0}, deg * kPi / 180.0f) - p;
+  return rotate_about(p, kJawPivot, {1, 0, 0}, deg * kPi / 180.0f) - p;
 }
 
-constexpr float kJawOpenDeg = 23.0f;
+// About kJawPivot this drops the stomion as far as 23 degrees about the condyles did: the lips open as
+// much as before (M and the lip-sync figures are tuned to it); only the chin and the jaw's angle
+// travel back less.
+constexpr float kJawOpenDeg = 21.6f;
+constexpr float kTongueOutJawDeg = 5.0f;
 
 using Field = std::function<glm::vec3(const V&)>;
 
@@ -199,7 +205,11 @@ std::array<Field, kNumArkit> make_fields() {
   };
   f[A(Arkit::jawOpen)] = [](const V& v) -> glm::vec3 {
     if (v.part == int(Part::eye_left) || v.part == int(Part::eye_right)) return {};
-    return v.jaw * (jaw_rotation(v.p, kJawOpenDeg) + glm::vec3(0, -0.5f, 2.5f));
+    glm::vec3 d = jaw_rotation(v.p, kJawOpenDeg) + glm::vec3(0, -0.5f, 2.5f);
+    // Under the chin the skin stretches down to the neck instead of being pushed back into it.
+    if (v.part == int(Part::skin) && d.z < 0.0f)
+      d.z *= 1.0f - smoothstep(-4.0f, 12.0f, mandible_y(std::abs(v.p.x)) - v.p.y);
+    return v.jaw * d;
   };
   f[A(Arkit::jawForward)] = [](const V& v) -> glm::vec3 {
     if (v.part == int(Part::eye_left) || v.part == int(Part::eye_right)) return {};
@@ -207,11 +217,16 @@ std::array<Field, kNumArkit> make_fields() {
   };
   f[A(Arkit::mouthClose)] = [skin_only](const V& v) -> glm::vec3 {
     if (!skin_only(v)) return {};
-    // With jawOpen at 1 the lips meet: the lower lip takes back 60% of the jaw motion, the upper
-    // lip comes down the other 40%.
-    float lip = mouth_area(v.p, 26.0f, 9.0f);
+    // With jawOpen at the same weight the lips meet where the upper lip comes straight down 40% of
+    // the jaw's drop (straight: following the jaw back would push it behind the upper teeth); each
+    // vertex takes back its own share of the jaw motion, so both copies of the slit land on the same
+    // point. The field is 1 along the whole slit (else the lips meet only in the middle) and fades
+    // beyond the corners.
+    float ax = std::abs(v.p.x);
+    float dy = (v.p.y - kMouthY) / 12.0f;
+    float lip = (1.0f - smoothstep(kMouthX, kMouthX + 14.0f, ax)) * std::exp(-0.5f * dy * dy) * front(v.p);
     glm::vec3 j = jaw_rotation(v.p, kJawOpenDeg) + glm::vec3(0, -0.5f, 2.5f);
-    return lip * (v.jaw * (-0.6f * j) + (1 - v.jaw) * (0.4f * j));
+    return lip * (glm::vec3(0, 0.4f * j.y, 0) - v.jaw * j);
   };
   f[A(Arkit::mouthFunnel)] = [skin_only](const V& v) -> glm::vec3 {
     if (!skin_only(v)) return {};
@@ -246,10 +261,15 @@ std::array<Field, kNumArkit> make_fields() {
     if (!skin_only(v)) return {};
     return mouth_area(v.p) * (1 - v.jaw) * glm::vec3(0, 2.0f, 1.0f);
   };
+  // The tongue comes out over the lower lip; the jaw opens a little with it, as in ARKit, so that
+  // it parts the lips instead of passing through them (a little: TH and DH sit beside closures).
   f[A(Arkit::tongueOut)] = [](const V& v) -> glm::vec3 {
-    if (v.part != int(Part::tongue)) return {};
-    float w = smoothstep(40.0f, 84.0f, v.p.z);
-    return w * glm::vec3(0, -4.0f, 28.0f);
+    if (v.part == int(Part::eye_left) || v.part == int(Part::eye_right)) return {};
+    glm::vec3 d = v.jaw * jaw_rotation(v.p, kTongueOutJawDeg);
+    // It rises as it comes forward: its underside clears the lower incisors instead of passing
+    // through them and the lower lip.
+    if (v.part == int(Part::tongue)) d += smoothstep(36.0f, 80.0f, v.p.z) * glm::vec3(0, 7.5f, 24.0f);
+    return d;
   };
   return f;
 }
@@ -282,6 +302,15 @@ void build_shapes(Head& h) {
         m.targets[t][i] = d;
       }
     }
+  }
+  // The cavity's wall follows its lip vertex near the rim (exactly on it), its own fields deeper.
+  Mesh& mouth = h.parts[int(Part::mouth)];
+  const Mesh& skin = h.parts[int(Part::skin)];
+  for (std::size_t i = 0; i < mouth.pos.size(); ++i) {
+    const float a = h.mouth_attach[i];
+    const std::size_t rim = std::size_t(h.mouth_rim[i]);
+    for (std::size_t t = 0; t < kNumArkit; ++t)
+      mouth.targets[t][i] = a * skin.targets[t][rim] + (1 - a) * mouth.targets[t][i];
   }
 }
 

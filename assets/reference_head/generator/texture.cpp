@@ -176,7 +176,10 @@ void paint_texture(Head& h) {
       } else if (u < 0.75f) {
         c = rgb(186, 92, 96) * (0.9f + 0.1f * hash(px, py));
       } else {
-        c = rgb(86, 32, 36) * (0.8f + 0.2f * (v - 0.75f) * 4.0f);
+        // The cavity: v runs from the lips' inner edge (mucosa) to the throat (dark).
+        const float depth = (v - 0.75f) * 4.0f;
+        c = mix3(mix3(rgb(140, 62, 66), rgb(80, 30, 34), smoothstep(0.0f, 0.2f, depth)), rgb(45, 16, 20),
+                 smoothstep(0.2f, 0.7f, depth));
       }
       std::uint8_t* o = &h.texture[(std::size_t(py) * T + px) * 4];
       for (int k = 0; k < 3; ++k) o[k] = std::uint8_t(std::clamp(c[k], 0.0f, 1.0f) * 255.0f + 0.5f);

@@ -1,7 +1,8 @@
 // persona_reference_head_sheet <reference_head.glb> <out.png> [phone_to_units.json]: renders the
 // neutral head, each of the 52 ARKit shapes and each of the 46 units (through units_to_arkit) at
 // weight 1 with the engine, and tiles them, labelled, into one PNG (docs/reference_head.png). Given a
-// phone-to-units table, it renders each phone's column of M instead (docs/visemes.png).
+// phone-to-units table, it renders each phone's column of M instead, each face with a close-up of its
+// mouth below it (docs/visemes.png).
 #include <cstdio>
 #include <string>
 #include <vector>
@@ -20,7 +21,7 @@
 
 namespace {
 
-constexpr int kTile = 144, kLabel = 14, kCols = 11;
+constexpr int kTile = 144, kLabel = 14, kCols = 11, kCloseUp = 96;
 
 // Draws `text` (stb_easy_font quads, scaled 1x) in dark grey at (x, y) of an RGBA image.
 void label(persona::RenderedImage& img, int x, int y, const std::string& text) {
@@ -100,10 +101,19 @@ int main(int argc, char** argv) {
   cam.projection = glm::perspectiveRH_ZO(glm::radians(26.0f), 1.0f, 0.05f, 2.0f);
   cam.projection[1][1] *= -1.0f;
 
+  // The mouth close-up (phones only): the lips, teeth and tongue from the front, slightly from below
+  // as a listener's eyes see them.
+  Camera mouth_cam;
+  mouth_cam.view = glm::lookAtRH(glm::vec3(0.0f, -0.07f, 0.40f), glm::vec3(0.0f, -0.06f, 0.0f), glm::vec3(0, 1, 0));
+  mouth_cam.projection = glm::perspectiveRH_ZO(glm::radians(8.5f), float(kTile) / float(kCloseUp), 0.05f, 2.0f);
+  mouth_cam.projection[1][1] *= -1.0f;
+  const bool close_ups = argc == 4;
+  const int tile_h = kLabel + kTile + (close_ups ? kCloseUp : 0);
+
   const int rows = int((tiles.size() + kCols - 1) / kCols);
   RenderedImage sheet;
   sheet.width = std::uint32_t(kCols * kTile);
-  sheet.height = std::uint32_t(rows * (kTile + kLabel));
+  sheet.height = std::uint32_t(rows * tile_h);
   sheet.rgba8.assign(std::size_t(sheet.width) * sheet.height * 4, 235);
   for (std::size_t t = 0; t < tiles.size(); ++t) {
     AvatarPose pose = AvatarPose::rest(**asset);
@@ -112,21 +122,27 @@ int main(int argc, char** argv) {
       log::error("{}", s.error().describe());
       return 1;
     }
-    RenderView view;
-    view.width = view.height = kTile;
-    view.camera = cam;
-    view.clear_color = {0.45f, 0.5f, 0.55f, 1.0f};
-    auto img = (*engine)->render_offscreen(*id, view);
-    if (!img) {
-      log::error("{}", img.error().describe());
-      return 1;
-    }
-    int ox = int(t % kCols) * kTile, oy = int(t / kCols) * (kTile + kLabel);
-    for (int y = 0; y < kTile; ++y)
-      for (int x = 0; x < kTile; ++x)
-        for (int c = 0; c < 4; ++c)
-          sheet.rgba8[(std::size_t(oy + kLabel + y) * sheet.width + std::size_t(ox + x)) * 4 + std::size_t(c)] =
-              img->rgba8[(std::size_t(y) * kTile + std::size_t(x)) * 4 + std::size_t(c)];
+    const int ox = int(t % kCols) * kTile, oy = int(t / kCols) * tile_h;
+    auto paste = [&](const Camera& camera, int w, int h, int y0) -> bool {
+      RenderView view;
+      view.width = std::uint32_t(w);
+      view.height = std::uint32_t(h);
+      view.camera = camera;
+      view.clear_color = {0.45f, 0.5f, 0.55f, 1.0f};
+      auto img = (*engine)->render_offscreen(*id, view);
+      if (!img) {
+        log::error("{}", img.error().describe());
+        return false;
+      }
+      for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x)
+          for (int c = 0; c < 4; ++c)
+            sheet.rgba8[(std::size_t(oy + y0 + y) * sheet.width + std::size_t(ox + x)) * 4 + std::size_t(c)] =
+                img->rgba8[(std::size_t(y) * std::size_t(w) + std::size_t(x)) * 4 + std::size_t(c)];
+      return true;
+    };
+    if (!paste(cam, kTile, kTile, kLabel)) return 1;
+    if (close_ups && !paste(mouth_cam, kTile, kCloseUp, kLabel + kTile)) return 1;
     label(sheet, ox + 3, oy + 3, tiles[t].name);
   }
   if (auto w = write_png(argv[2], sheet); !w) {
