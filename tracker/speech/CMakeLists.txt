@@ -11,7 +11,7 @@ add_library(persona_pocketsphinx INTERFACE)
 target_include_directories(persona_pocketsphinx SYSTEM INTERFACE ${_ps_includes})
 target_link_libraries(persona_pocketsphinx INTERFACE ${POCKETSPHINX_LINK_LIBRARIES})
 
-add_library(persona_speech engine.cpp state_align.cpp cmudict.cpp adaptation.cpp speaker_profile.cpp lexicon.cpp text.cpp script_split.cpp ps_internal.cpp)
+add_library(persona_speech engine.cpp decoder_pool.cpp transcript_align.cpp mismatch.cpp recognition.cpp long_audio.cpp speaker_adaptation.cpp state_align.cpp cmudict.cpp adaptation.cpp speaker_profile.cpp lexicon.cpp text.cpp script_split.cpp ps_internal.cpp)
 add_library(persona::speech ALIAS persona_speech)
 target_include_directories(persona_speech PUBLIC ${PROJECT_SOURCE_DIR}/tracker/include)
 target_link_libraries(persona_speech PUBLIC persona::core persona::audio

@@ -1,0 +1,152 @@
+// The engine's speaker profiles: learned from a speaker's scripted lines (the features of their
+// aligned frames, into adaptation.cpp's MLLR estimator) and applied to each thread's recogniser.
+#include <sphinxbase/ckd_alloc.h>
+#include <sphinxbase/fe.h>
+#include <sphinxbase/feat.h>
+
+#include <cstdio>
+
+#include <unistd.h>
+
+#include "engine_impl.h"
+
+namespace persona {
+namespace fs = std::filesystem;
+using namespace speech::detail;
+
+namespace {
+
+// Speaker learning: frames of pseudo-data at "no change" that shrink a transform learned from
+// little speech (a line is ~300 frames).
+constexpr double kSpeakerPriorFrames = 200.0;
+
+}  // namespace
+
+// Brings a thread's decoders to the speaker transform set_speaker chose. Only the recogniser is
+// adapted (on the aligners a profile moved boundaries the wrong way, docs/speech.md); one made
+// later gets d.speaker when it is made.
+void SpeechEngine::Impl::sync_speaker(Decoders& d) {
+  std::string want;
+  {
+    std::lock_guard lock(mutex);
+    if (d.speaker == speaker) return;
+    want = speaker;
+  }
+  if (d.recognizer) {
+    const speech::GaussianCodebooks* g = codebooks();  // loaded: a profile was checked against it
+    if (!g || !set_transform(d.recognizer.get(), want.empty() ? speech::MllrEstimator::identity(*g) : want))
+      fail(ErrorCode::internal, "cannot apply the speaker transform");
+  }
+  d.speaker = std::move(want);
+}
+
+// The features PocketSphinx scores (cepstra, CMN, deltas; the model's streams concatenated), per frame.
+std::vector<float> SpeechEngine::Impl::features(ps_decoder_t* ps, const std::vector<int16_t>& pcm, std::size_t dims,
+                                                int& n_frames) {
+  n_frames = 0;
+  fe_t* fe = ps_get_fe(ps);
+  feat_t* fcb = ps_get_feat(ps);
+  std::vector<float> out;
+  if (!fe || !fcb || pcm.empty() || !start_stream(ps, pcm)) return out;  // the noise estimate decoding had
+  const int32 ncep = fe_get_output_size(fe);
+  std::size_t n_samples = pcm.size();
+  int32 nfr = 0;
+  if (fe_process_frames(fe, nullptr, &n_samples, nullptr, &nfr, nullptr) < 0 || nfr <= 0) return out;
+  auto** cep = static_cast<mfcc_t**>(ckd_calloc_2d(static_cast<std::size_t>(nfr) + 1, static_cast<std::size_t>(ncep), sizeof(mfcc_t)));
+  const int16* ptr = pcm.data();
+  n_samples = pcm.size();
+  int32 ntail = 0;
+  fe_start_utt(fe);
+  const bool ok = fe_process_frames(fe, &ptr, &n_samples, cep, &nfr, nullptr) >= 0 && fe_end_utt(fe, cep[nfr], &ntail) >= 0;
+  if (ok) {
+    nfr += ntail;
+    mfcc_t*** feat = feat_array_alloc(fcb, nfr);
+    int32 n = nfr;
+    const int32 got = feat_s2mfc2feat_live(fcb, cep, &n, TRUE, TRUE, feat);
+    std::size_t have = 0;
+    for (uint32 st = 0; st < static_cast<uint32>(feat_dimension1(fcb)); ++st) have += static_cast<std::size_t>(feat_dimension2(fcb, st));
+    if (got > 0 && have == dims) {
+      out.reserve(static_cast<std::size_t>(got) * dims);
+      for (int32 f = 0; f < got; ++f)
+        for (uint32 st = 0; st < static_cast<uint32>(feat_dimension1(fcb)); ++st)
+          out.insert(out.end(), feat[f][st], feat[f][st] + feat_dimension2(fcb, st));
+      n_frames = got;
+    }
+    feat_array_free(feat);
+  }
+  ckd_free_2d(cep);
+  return out;
+}
+
+// Gives the recogniser the MLLR transform in `text` (ps_mllr_read reads only files).
+bool SpeechEngine::Impl::set_transform(ps_decoder_t* ps, const std::string& text) {
+  const fs::path file = fs::temp_directory_path() / fmt::format("persona-mllr-{}-{}.txt", ::getpid(), ++transform_files);
+  {
+    std::FILE* f = std::fopen(file.string().c_str(), "w");
+    if (!f) return false;
+    const bool written = std::fwrite(text.data(), 1, text.size(), f) == text.size();
+    if (std::fclose(f) != 0 || !written) {
+      std::error_code ec;
+      fs::remove(file, ec);
+      return false;
+    }
+  }
+  ps_mllr_t* m = ps_mllr_read(file.string().c_str());
+  std::error_code ec;
+  fs::remove(file, ec);
+  return m && ps_update_mllr(ps, m) != nullptr;  // the decoder owns m now
+}
+
+const speech::GaussianCodebooks* SpeechEngine::Impl::codebooks() {
+  std::call_once(codebooks_once, [&] {
+    auto g = speech::GaussianCodebooks::load(dir / "en-us" / "means", dir / "en-us" / "variances", 1e-4f);
+    if (g) gaussians = std::move(g.value());
+    else log::warn("speaker adaptation off: {}", g.error().describe());
+  });
+  return gaussians ? &*gaussians : nullptr;
+}
+
+SpeakerProfile SpeechEngine::Impl::learn_speaker(const std::vector<AudioClip>& clips,
+                                                 const std::vector<std::string>& scripts) {
+  const speech::GaussianCodebooks* g = codebooks();
+  // A PTM model has one codebook per base phone (42 here); a semi-continuous one has one, a
+  // continuous one one per senone (thousands): base phones do not name their Gaussians there.
+  if (!g || g->n_codebooks < 2 || g->n_codebooks > 255)
+    fail(ErrorCode::unsupported, "speaker learning needs a phonetically tied (PTM) acoustic model", (dir / "en-us").string());
+  // One estimator per thread, summed at the end.
+  std::vector<speech::MllrEstimator> est;
+  std::vector<std::size_t> used;
+  for (unsigned t = 0; t < threads_for(clips.size()); ++t) est.emplace_back(*g);
+  used.assign(est.size(), 0);
+  parallel_for(clips.size(), "learning the speaker", [&](Decoders& d, std::size_t i, unsigned slot) {
+    const AudioClip& clip = clips[i];
+    auto skip = [&](const std::string& why) { log::warn("speaker line {}: {}; not used", i + 1, why); };
+    if (clip.duration() > cfg.max_utterance_s)
+      return skip(fmt::format("{:.0f} s is longer than a line ({:.0f} s)", clip.duration(), cfg.max_utterance_s));
+    if (clip.samples.empty() || !audible(clip, 0, clip.samples.size())) return skip("no speech");
+    const auto sw = prepare(d, normalize_text(scripts[i]), nullptr);
+    if (sw.empty()) return skip("the script has no words");
+    const std::vector<int16_t> pcm = clip.to_int16();
+    std::vector<int> frame_cb;
+    const TranscriptResult tr = transcript(d, sw, pcm, true, &frame_cb);
+    if (!fits(tr) || frame_cb.empty()) return skip("the script does not fit its audio");
+    int n_frames = 0;
+    const auto dims = static_cast<std::size_t>(g->dims);
+    const std::vector<float> feat = features(d.aligner.get(), pcm, dims, n_frames);
+    const std::size_t n = std::min(frame_cb.size(), static_cast<std::size_t>(std::max(0, n_frames)));
+    for (std::size_t f = 0; f < n; ++f)
+      if (frame_cb[f] >= 0) est[slot].add_frame(&feat[f * dims], frame_cb[f]);
+    ++used[slot];
+  });
+  SpeakerProfile profile;
+  for (std::size_t t = 0; t < est.size(); ++t) {
+    if (t > 0) est[0] += est[t];
+    profile.lines += used[t];
+  }
+  if (profile.lines == 0) fail(ErrorCode::invalid_data, "no line's script fits its audio: no speaker profile");
+  profile.frames = est[0].frames();
+  profile.transform = est[0].solve(kSpeakerPriorFrames, true);
+  log::info("speaker profile from {} lines ({:.1f} s of aligned speech)", profile.lines, profile.frames * kFrame);
+  return profile;
+}
+}  // namespace persona

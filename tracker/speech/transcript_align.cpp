@@ -1,0 +1,461 @@
+// The known-script passes (README "align_transcript"): the script's pronunciations (prepare), the
+// word grammar (align_words) or the public route's phone grammar (align_grammar), free phone
+// decoding as the mismatch reference (phones), and the state alignment (align_states, viterbi);
+// transcript() runs them in turn on one utterance.
+#include <sphinxbase/bitvec.h>
+#include <sphinxbase/fsg_model.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <limits>
+
+#include "engine_impl.h"
+#include "ps_internal.h"
+
+namespace persona {
+namespace in = speech::internal;
+using namespace speech::detail;
+
+namespace {
+
+const char* const kAlignSearch = "persona-align";
+// State alignment: a word's phones are searched within this much of the word grammar's span.
+constexpr double kBandS = 0.3;
+
+}  // namespace
+
+// Pronunciation of each script word (cmudict's entries, else flite's), added to the aligning
+// decoders' dictionaries with its variants.
+std::vector<ScriptWord> SpeechEngine::Impl::prepare(Decoders& d, const std::vector<std::string>& words,
+                                                    AlignReport* report) {
+  std::vector<ScriptWord> out;
+  for (const auto& w : words) {
+    ScriptWord sw;
+    sw.text = w;
+    const auto entries = cmudict->variants(w);
+    if (!entries.empty()) {
+      sw.dict = w;
+      std::vector<std::vector<std::string>> seen;
+      for (const auto& [name, phones] : entries) {
+        ensure_word(d, name, std::string(phones));
+        seen.push_back(split_ws(std::string(phones)));
+        if (name != w) sw.alts.push_back(name);  // cmudict's variants: word(2), word(3), ...
+      }
+      sw.phones = seen.front();
+      if (cfg.flite_variants) {
+        // flite's lexicon as one more variant where it differs from all of cmudict's.
+        auto fp = flite_pronounce(w);
+        if (!fp.empty() && std::find(seen.begin(), seen.end(), fp) == seen.end()) {
+          std::string name = w + "(persona-flite)";
+          ensure_word(d, name, join_ws(fp));
+          sw.alts.push_back(name);
+        }
+      }
+    } else {
+      // Not in cmudict: flite's lexicon and letter-to-sound rules.
+      std::vector<std::string> phones = flite_pronounce(w);
+      if (phones.empty()) continue;
+      sw.phones = std::move(phones);
+      // Our own entry name, so that it cannot collide with cmudict (the same word always gets the
+      // same letter-to-sound pronunciation, so the name is enough).
+      sw.dict = "persona-lts-" + w;
+      ensure_word(d, sw.dict, join_ws(sw.phones));
+      if (report && std::find(report->lts_words.begin(), report->lts_words.end(), w) == report->lts_words.end()) {
+        report->lts_words.push_back(w);
+        log::info("'{}' is not in cmudict; letter-to-sound: {}", w, join_ws(sw.phones));
+      }
+    }
+    out.push_back(std::move(sw));
+  }
+  return out;
+}
+
+// Public route: a grammar of one-phone words, optional silence between words. Also gives the
+// silence positions and a path score. Returns false when the grammar cannot be matched.
+bool SpeechEngine::Impl::align_grammar(Decoders& d, const std::vector<ScriptWord>& words,
+                                       const std::vector<int16_t>& pcm, Piece& out, std::vector<bool>& sil_before,
+                                       int32& score, int& frames) {
+  ps_decoder_t* ps = d.aligner.get();
+  logmath_t* lmath = ps_get_logmath(ps);
+  std::size_t n_phones = 0;
+  for (auto& w : words) n_phones += w.phones.size();
+  // States: 0 start; per word a chain; a silence choice between words; final.
+  const int n_state = static_cast<int>(n_phones + 2 * words.size() + 2);
+  fsg_model_t* fsg = fsg_model_init(kAlignSearch, lmath, 1.0f, n_state);
+  const int32 half = logmath_log(lmath, 0.5);
+  const int sil = fsg_model_word_add(fsg, "<sil>");
+  int state = 0;
+  std::vector<int> word_of_phone;
+  auto optional_sil = [&](int from) {
+    fsg_model_trans_add(fsg, from, from + 1, half, sil);
+    fsg_model_null_trans_add(fsg, from, from + 1, half);
+    return from + 1;
+  };
+  state = optional_sil(state);
+  for (std::size_t k = 0; k < words.size(); ++k) {
+    for (const auto& p : words[k].phones) {
+      int wid = fsg_model_word_add(fsg, ("ph-" + lower(p)).c_str());
+      fsg_model_trans_add(fsg, state, state + 1, 0, wid);
+      ++state;
+      word_of_phone.push_back(static_cast<int>(k));
+    }
+    state = optional_sil(state);
+  }
+  fsg->start_state = 0;
+  fsg->final_state = state;
+  ps_unset_search(ps, kAlignSearch);
+  if (ps_set_fsg(ps, kAlignSearch, fsg) < 0 || ps_set_search(ps, kAlignSearch) < 0) {
+    fail(ErrorCode::internal, "PocketSphinx rejected the alignment grammar");
+  }
+  bool ok = start_utterance(ps, pcm) && ps_process_raw(ps, pcm.data(), pcm.size(), FALSE, TRUE) >= 0 &&
+            ps_end_utt(ps) >= 0;
+  frames = ps_get_n_frames(ps);
+  const char* hyp = ok ? ps_get_hyp(ps, &score) : nullptr;
+  if (!hyp) return false;
+  std::vector<TimedPhone> phones;
+  sil_before.assign(words.size() + 1, false);
+  for (ps_seg_t* seg = ps_seg_iter(ps); seg; seg = ps_seg_next(seg)) {
+    std::string w = ps_seg_word(seg);
+    int sf = 0, ef = 0;
+    ps_seg_frames(seg, &sf, &ef);
+    if (w.rfind("ph-", 0) == 0) {
+      std::string ph = w.substr(3);
+      for (auto& c : ph) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+      phones.push_back({ph, sf * kFrame, (ef + 1) * kFrame});
+    } else if (w == "<sil>" && ef >= sf) {
+      // Which gap this silence is in: after as many words as have been completed.
+      std::size_t done = phones.size();
+      int widx = done == 0 ? 0 : word_of_phone[std::min(done, word_of_phone.size()) - 1] + 1;
+      sil_before[static_cast<std::size_t>(widx)] = true;
+    }
+  }
+  if (phones.size() != n_phones) return false;  // stopped short: the grammar did not fit
+  out.phones = std::move(phones);
+  out.words.clear();
+  std::size_t pi = 0;
+  for (const auto& w : words) {
+    TimedWord tw{w.text, out.phones[pi].start, out.phones[pi + w.phones.size() - 1].end, 1.0};
+    out.words.push_back(tw);
+    pi += w.phones.size();
+  }
+  return true;
+}
+
+// Grammar of the script's words, optional silence between words; PocketSphinx adds each word's
+// cmudict variants ("word(2)") as alternatives (-fsgusealtpron), so the path picks the variant
+// spoken and `words` is updated to it. Gives the silence positions, word spans and a path score.
+// `pauses`, when given: per gap (before word k, k = 0..n) the silence found there, in seconds
+// ({-1, -1} for none).
+bool SpeechEngine::Impl::align_words(Decoders& d, std::vector<ScriptWord>& words, const std::vector<int16_t>& pcm,
+                                     std::vector<bool>& sil_before, std::vector<TimedWord>& spans, int32& score,
+                                     int& frames, std::vector<std::pair<double, double>>* pauses, std::size_t* prefix) {
+  ps_decoder_t* ps = d.grammar ? d.grammar.get() : d.aligner.get();
+  logmath_t* lmath = ps_get_logmath(ps);
+  fsg_model_t* fsg = fsg_model_init(kAlignSearch, lmath, 1.0f, static_cast<int>(2 * words.size() + 2));
+  const int32 half = logmath_log(lmath, 0.5);
+  const int sil = fsg_model_word_add(fsg, "<sil>");
+  int state = 0;
+  auto optional_sil = [&](int from) {
+    fsg_model_trans_add(fsg, from, from + 1, half, sil);
+    fsg_model_null_trans_add(fsg, from, from + 1, half);
+    return from + 1;
+  };
+  state = optional_sil(state);
+  // A variant other than the first costs 1e-8 (the grammar shifts it to ~ -180, some 11 frames'
+  // worth): chosen only on clear evidence. Equal priors let the model swap reduced vowels and
+  // DH/TH in function words (PER 1.64% vs 1.46% at 1e-8 on 50 tuning sentences x 4 voices).
+  const int32 alt_lp = logmath_log(lmath, 1e-8);
+  for (const auto& w : words) {
+    fsg_model_trans_add(fsg, state, state + 1, 0, fsg_model_word_add(fsg, w.dict.c_str()));
+    for (const auto& a : w.alts) fsg_model_trans_add(fsg, state, state + 1, alt_lp, fsg_model_word_add(fsg, a.c_str()));
+    state = optional_sil(state + 1);
+  }
+  if (prefix) {
+    // The audio may end after any word (a window of a longer file): every word end may finish.
+    for (std::size_t k = 0; k + 1 < words.size(); ++k) {
+      const int end = 2 * static_cast<int>(k) + 2;
+      fsg_model_null_trans_add(fsg, end, state, half);
+      fsg_model_trans_add(fsg, end, state, half, sil);
+    }
+  }
+  fsg->start_state = 0;
+  fsg->final_state = state;
+  ps_unset_search(ps, kAlignSearch);
+  if (ps_set_fsg(ps, kAlignSearch, fsg) < 0 || ps_set_search(ps, kAlignSearch) < 0)
+    fail(ErrorCode::internal, "PocketSphinx rejected the alignment grammar");
+  bool ok = start_utterance(ps, pcm) && ps_process_raw(ps, pcm.data(), pcm.size(), FALSE, TRUE) >= 0 &&
+            ps_end_utt(ps) >= 0;
+  frames = ps_get_n_frames(ps);
+  if (!ok || !ps_get_hyp(ps, &score)) {
+    log::debug("word grammar: no path through {} words ({} frames)", words.size(), frames);
+    return false;
+  }
+  sil_before.assign(words.size() + 1, false);
+  if (pauses) pauses->assign(words.size() + 1, {-1.0, -1.0});
+  spans.clear();
+  std::size_t done = 0;
+  for (ps_seg_t* seg = ps_seg_iter(ps); seg; seg = ps_seg_next(seg)) {
+    std::string w = ps_seg_word(seg);
+    int sf = 0, ef = 0;
+    ps_seg_frames(seg, &sf, &ef);
+    if (w == "(NULL)" || w == "<s>" || w == "</s>" || ef < sf) continue;
+    if (is_filler(w)) {  // <sil>, [NOISE], ... between words
+      sil_before[done] = true;
+      if (pauses) {
+        auto& p = (*pauses)[done];
+        if (p.first < 0) p.first = sf * kFrame;
+        p.second = (ef + 1) * kFrame;
+      }
+      continue;
+    }
+    if (done >= words.size() ||
+        (w != words[done].dict && std::find(words[done].alts.begin(), words[done].alts.end(), w) == words[done].alts.end())) {
+      log::debug("word grammar: '{}' where the script has '{}'", w, done < words.size() ? words[done].dict : "");
+      ps_seg_free(seg);
+      return false;
+    }
+    if (w != words[done].dict) {
+      char* pron = ps_lookup_word(ps, w.c_str());
+      if (!pron) {
+        ps_seg_free(seg);
+        return false;
+      }
+      words[done].dict = w;
+      words[done].phones = split_ws(pron);
+      std::free(pron);
+    }
+    spans.push_back({words[done].text, sf * kFrame, (ef + 1) * kFrame, 1.0});
+    ++done;
+  }
+  if (prefix) {
+    *prefix = done;
+    return done > 0;
+  }
+  return done == words.size();  // fewer: the grammar did not fit
+}
+
+// Internal route: Viterbi state alignment of the script's cross-word triphones (ChainAligner) on
+// PocketSphinx's senone scores. `spans` (the word grammar's word times, when given) bound the
+// frames each word's phones may take, so that a frame scores only the phones near it; a path
+// the bounds do not let through is searched again without them.
+// `frame_codebook`: also each frame's base phone (the PTM codebook its state scores from), -1 in silence.
+bool SpeechEngine::Impl::align_states(Decoders& d, const std::vector<ScriptWord>& words,
+                                      const std::vector<bool>& sil_before, const std::vector<int16_t>& pcm, Piece& out,
+                                      std::vector<int>* frame_codebook, const std::vector<TimedWord>* spans) {
+  auto* dl = reinterpret_cast<in::ps_decoder_t_layout*>(d.aligner.get());
+  struct Item {
+    int word;         // word index, or -1 for a silence
+    std::size_t n;    // phones
+    std::size_t gap;  // a silence's place: before word `gap`
+  };
+  std::vector<Item> seq;
+  in::ps_alignment_s* al = in::ps_alignment_init(dl->d2p);
+  if (!al) return false;
+  auto add = [&](const std::string& dict, Item item) {
+    int32_t wid = in::dict_wordid(dl->dict, dict.c_str());
+    if (wid < 0) return false;
+    in::ps_alignment_add_word(al, wid, 0);
+    seq.push_back(item);
+    return true;
+  };
+  bool ok = true;
+  for (std::size_t k = 0; k <= words.size() && ok; ++k) {
+    if (sil_before[k]) ok = add("<sil>", {-1, 1, k});
+    if (k < words.size() && ok) ok = add(words[k].dict, {static_cast<int>(k), words[k].phones.size(), k});
+  }
+  std::size_t want = 0;
+  for (auto& s : seq) want += s.n;
+  ok = ok && in::ps_alignment_populate(al) == 0 && static_cast<std::size_t>(in::ps_alignment_n_phones(al)) == want;
+  const auto* alv = reinterpret_cast<const in::ps_alignment_t*>(al);
+  // The chain: each phone's senones and transition matrix, and the item (word or silence) it is of.
+  std::vector<speech::ChainPhone> chain;
+  std::vector<std::size_t> item_of;
+  std::vector<int> cipid;
+  const auto* tm = static_cast<const in::tmat_t*>(reinterpret_cast<in::acmod_t*>(dl->acmod)->tmat);
+  if (ok) {
+    chain.resize(alv->sseq.n_ent);
+    for (std::size_t k = 0; k < alv->state.n_ent; ++k) {
+      const auto& st = alv->state.seq[k];
+      ok = ok && st.parent < chain.size();
+      if (ok) chain[st.parent].senones.push_back(st.id.senid);
+    }
+    for (std::size_t i = 0; ok && i < chain.size(); ++i) {
+      const auto& ph = alv->sseq.seq[i];
+      const auto n = static_cast<int>(chain[i].senones.size());
+      ok = ph.parent < seq.size() && ph.id.pid.tmatid < tm->n_tmat && n == tm->n_state;
+      for (int from = 0; ok && from < n; ++from)
+        for (int to = 0; to <= n; ++to) chain[i].tp.push_back(tm->tp[ph.id.pid.tmatid][from][to]);
+      item_of.push_back(ph.parent);
+      cipid.push_back(ph.id.pid.cipid);
+    }
+  }
+  in::ps_alignment_free(al);
+  if (!ok) return false;
+  // Bounds from the word grammar's spans: a word's phones within kBandS of its span, a silence
+  // within kBandS of the gap it fills.
+  if (spans && spans->size() == words.size()) {
+    const auto frame = [](double t) { return static_cast<int>(std::lround(t / kFrame)); };
+    const int margin = frame(kBandS);
+    for (std::size_t i = 0; i < chain.size(); ++i) {
+      const Item& it = seq[item_of[i]];
+      int b = 0, e = std::numeric_limits<int>::max();
+      if (it.word >= 0) {
+        b = frame((*spans)[static_cast<std::size_t>(it.word)].start);
+        e = frame((*spans)[static_cast<std::size_t>(it.word)].end);
+      } else {
+        // The silence before word k: from the end of word k - 1 to the start of word k.
+        const std::size_t k = it.gap;
+        if (k > 0) b = frame((*spans)[k - 1].end);
+        if (k < words.size()) e = frame((*spans)[k].start);
+      }
+      chain[i].first_frame = std::max(0, b - margin);
+      chain[i].last_frame = e == std::numeric_limits<int>::max() ? e : e + margin;
+    }
+  }
+  std::vector<int> start;
+  int n_frames = 0;
+  if (!viterbi(d, chain, pcm, start, n_frames)) {
+    if (!spans) return false;
+    log::debug("state alignment: the word grammar's bounds let no path through; searching without them");
+    for (auto& c : chain) {
+      c.first_frame = 0;
+      c.last_frame = std::numeric_limits<int>::max();
+    }
+    if (!viterbi(d, chain, pcm, start, n_frames)) return false;
+  }
+  // Phones and words back from the chain's phone starts (they tile the utterance).
+  out.phones.clear();
+  out.words.clear();
+  if (frame_codebook) frame_codebook->assign(static_cast<std::size_t>(n_frames), -1);
+  std::size_t i = 0;
+  for (std::size_t item = 0; item < seq.size(); ++item) {
+    const std::size_t first = i;
+    for (std::size_t j = 0; j < seq[item].n; ++j, ++i) {
+      const int b = start[i], e = i + 1 < start.size() ? start[i + 1] : n_frames;
+      if (seq[item].word < 0) continue;
+      out.phones.push_back({words[static_cast<std::size_t>(seq[item].word)].phones[j], b * kFrame, e * kFrame});
+      if (frame_codebook)
+        for (int f = b; f < e; ++f) (*frame_codebook)[static_cast<std::size_t>(f)] = cipid[i];
+    }
+    if (seq[item].word >= 0) {
+      const int e = i < start.size() ? start[i] : n_frames;
+      out.words.push_back({words[static_cast<std::size_t>(seq[item].word)].text, start[first] * kFrame, e * kFrame, 1.0});
+    }
+  }
+  return true;
+}
+
+// Runs `chain` over the utterance on the aligner's acoustic model; each phone's first frame.
+bool SpeechEngine::Impl::viterbi(Decoders& d, const std::vector<speech::ChainPhone>& chain,
+                                 const std::vector<int16_t>& pcm, std::vector<int>& start, int& n_frames) {
+  auto* dl = reinterpret_cast<in::ps_decoder_t_layout*>(d.aligner.get());
+  auto* acmod = reinterpret_cast<in::acmod_t*>(dl->acmod);
+  speech::ChainAligner aligner(chain);
+  bool ok = start_stream(d.aligner.get(), pcm) && in::acmod_start_utt(dl->acmod) >= 0;
+  std::size_t scored = 0;
+  const int16_t* ptr = pcm.data();
+  std::size_t n = pcm.size();
+  while (ok && in::acmod_process_raw(dl->acmod, &ptr, &n, TRUE) > 0) {
+    while (acmod->n_feat_frame > 0) {
+      // Only the senones the chain can use in this frame are scored.
+      in::acmod_clear_active(dl->acmod);
+      auto* active = static_cast<bitvec_t*>(acmod->senone_active_vec);
+      for (int sen : aligner.needed_senones()) bitvec_set(active, sen);
+      scored += aligner.needed_senones().size();
+      const int16_t* scores = in::acmod_score(dl->acmod, nullptr);
+      if (!scores) {
+        ok = false;
+        break;
+      }
+      aligner.step(scores);
+      in::acmod_advance(dl->acmod);
+    }
+  }
+  in::acmod_end_utt(dl->acmod);
+  int64_t score = 0;
+  n_frames = aligner.frames();
+  log::debug("state alignment: {} phones, {:.1f} senones scored per frame", chain.size(),
+             n_frames > 0 ? double(scored) / n_frames : 0.0);
+  return ok && aligner.finish(start, score);
+}
+
+// Free phone decoding; also the reference score for the mismatch test.
+Piece SpeechEngine::Impl::phones(Decoders& d, const std::vector<int16_t>& pcm, int32* score) {
+  ps_decoder_t* ps = d.aligner.get();
+  Piece out;
+  if (ps_set_search(ps, kPhoneSearch) < 0) fail(ErrorCode::internal, "phone search missing");
+  if (!start_utterance(ps, pcm) || ps_process_raw(ps, pcm.data(), pcm.size(), FALSE, TRUE) < 0 || ps_end_utt(ps) < 0)
+    fail(ErrorCode::internal, "phone decoding failed");
+  int32 s = 0;
+  ps_get_hyp(ps, &s);
+  if (score) *score = s;
+  for (ps_seg_t* seg = ps_seg_iter(ps); seg; seg = ps_seg_next(seg)) {
+    std::string w = ps_seg_word(seg);
+    int sf = 0, ef = 0;
+    ps_seg_frames(seg, &sf, &ef);
+    auto idx = phone_index(w);
+    if (!idx || *idx == kSilence || ef < sf) continue;
+    out.phones.push_back({std::string(kPhoneNames[*idx]), sf * kFrame, (ef + 1) * kFrame});
+  }
+  return out;
+}
+
+// `check`: also score the script against free phone decoding (the mismatch test); recognize(),
+// which aligns words it has just recognised, needs none.
+SpeechEngine::Impl::TranscriptResult SpeechEngine::Impl::transcript(Decoders& d, std::vector<ScriptWord> words,
+                                                                    const std::vector<int16_t>& pcm, bool check,
+                                                                    std::vector<int>* frame_codebook) {
+  TranscriptResult r;
+  int32 gscore = 0;
+  int frames = 0;
+  std::vector<bool> sil_before;
+  bool ok = false;
+  Stopwatch clock;
+  double words_ms = 0, reference_ms = 0;
+  if (d.internal_ok) {
+    std::vector<TimedWord> spans;
+    ok = align_words(d, words, pcm, sil_before, spans, gscore, frames);
+    if (ok) {
+      r.piece.words = spans;
+      r.unaligned = unaligned_share(pcm, spans);
+    }
+  } else {
+    ok = align_grammar(d, words, pcm, r.piece, sil_before, gscore, frames);
+    if (ok) r.unaligned = unaligned_share(pcm, r.piece.phones);
+  }
+  if (!ok) {
+    r.gap = 1e9;
+    return r;
+  }
+  r.score_per_frame = frames > 0 ? double(gscore) / frames : 0.0;
+  words_ms = clock.lap_ms();
+  if (check && r.score_per_frame < cfg.reference_below_per_frame) {
+    int32 pscore = 0;
+    phones(d, pcm, &pscore);
+    r.gap = frames > 0 ? double(pscore - gscore) / frames : 0.0;
+    r.referenced = true;
+    reference_ms = clock.lap_ms();
+  }
+  r.route = "phone-grammar";
+  r.aligned = true;
+  if (d.internal_ok) {
+    Piece sp;
+    if (align_states(d, words, sil_before, pcm, sp, frame_codebook, &r.piece.words)) {
+      r.piece = std::move(sp);
+      r.route = "state-alignment";
+    } else {
+      log::debug("state alignment failed on an utterance; using the phone grammar");
+      std::vector<bool> sb;
+      int32 s2 = 0;
+      int f2 = 0;
+      if (!align_grammar(d, words, pcm, r.piece, sb, s2, f2)) {
+        r.aligned = false;
+        r.gap = 1e9;
+      }
+    }
+  }
+  log::debug("transcript passes over {} frames: word grammar {:.1f} ms, reference {:.1f} ms, state alignment {:.1f} ms",
+             frames, words_ms, reference_ms, clock.lap_ms());
+  return r;
+}
+}  // namespace persona
