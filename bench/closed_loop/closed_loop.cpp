@@ -234,14 +234,9 @@ Result<ClosedLoopResult> run_closed_loop(const ClosedLoopConfig& config) {
     SpeechEngine speech_engine = require(SpeechEngine::create());
     const AudioClip clip = require(convert_audio(speech.samples, speech.sample_rate, 1));
     const Alignment aligned = require(speech_engine.align_transcript(clip, config.text));
-    const animation::Coarticulator coart = require(animation::Coarticulator::create(aligned));
-    std::vector<Eigen::VectorXd> heard;
-    std::vector<double> closure;  // and how much a closure phone holds the lips there
-    for (const FaceState& s : truth.frames) {
-      const animation::PhoneWeights p = coart.weights(s.time_s);
-      heard.push_back(animation::phoneme_target(map, p).head(Eigen::Index(kNumUnits)));
-      closure.push_back(p.closure);
-    }
+    const face::PhonemeTargets targets = require(face::PhonemeTargets::create(aligned, map, speech.duration()));
+    std::vector<face::PhonemeTarget> heard;
+    for (const FaceState& s : truth.frames) heard.push_back(targets.at(s.time_s).value());
 
     // Render every frame of the avatar with the true identity; video and joint modes track them as
     // `persona track` does (face::Tracker: identity fit on the first frame, transfer, the per-frame
@@ -317,7 +312,7 @@ Result<ClosedLoopResult> run_closed_loop(const ClosedLoopConfig& config) {
       }
       for (ModeTrack* m : {&video, &joint}) {
         const face::TrackedFrame tracked =
-            require(m->tracker->track(frame, m == &joint ? &heard[i] : nullptr, m == &joint ? closure[i] : 0.0));
+            require(m->tracker->track(frame, m == &joint ? &heard[i] : nullptr));
         if (m == &video && tracked.landmarks.has_face()) ++with_face;
         if (!tracked.solved) fail(ErrorCode::invalid_data, "no face in the first (neutral) frame");
         m->coefficients.push_back(tracked.solved->coefficients);
@@ -335,8 +330,8 @@ Result<ClosedLoopResult> run_closed_loop(const ClosedLoopConfig& config) {
     // Audio mode: the user's face moved by the phoneme term alone (the solve without landmarks).
     std::vector<Eigen::VectorXd> audio;
     face::FrameState state = solver.start_state(face::RigidPose{});
-    for (std::size_t i = 0; i < heard.size(); ++i) {
-      state = require(solver.solve(nullptr, &heard[i], state, closure[i]));
+    for (const face::PhonemeTarget& target : heard) {
+      state = require(solver.solve(nullptr, &target.units, state, target.closure));
       audio.push_back(state.coefficients);
     }
 

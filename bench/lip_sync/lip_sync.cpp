@@ -4,7 +4,6 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
-#include <set>
 
 #include "persona/assets/face_model.h"
 #include "persona/engine/deform.h"
@@ -46,12 +45,6 @@ float point_triangle_distance(const glm::vec3& p, const glm::vec3& a, const glm:
     return glm::length(p - (b + (c - b) * ((d4 - d3) / ((d4 - d3) + (d5 - d6)))));
   const float denom = 1.0f / (va + vb + vc);
   return glm::length(p - (a + ab * (vb * denom) + ac * (vc * denom)));
-}
-
-bool is_vowel(const std::string& p) {
-  static const std::set<std::string> v{"AA", "AE", "AH", "AO", "AW", "AY", "EH", "ER",
-                                       "EY", "IH", "IY", "OW", "OY", "UH", "UW"};
-  return v.count(p) > 0;
 }
 
 }  // namespace

@@ -169,29 +169,40 @@ int main(int argc, char** argv) {
   for (const auto& v : split_list<std::string>(voices))
     for (double fps : split_list<double>(fps_list)) conditions.push_back({v, fps, {}, {}, {}, {}});
   for (const std::string& text : *sentences) {
+    std::map<std::string, synth::SynthUtterance> spoken;  // each voice says the line once for every rate
     for (Condition& c : conditions) {
-      auto u = synth::synthesize(text, c.voice);
-      if (!u) {
-        log::error("{}", u.error().describe());
-        return 1;
+      auto it = spoken.find(c.voice);
+      if (it == spoken.end()) {
+        auto u = synth::synthesize(text, c.voice);
+        if (!u) {
+          log::error("{}", u.error().describe());
+          return 1;
+        }
+        it = spoken.emplace(c.voice, std::move(*u)).first;
       }
+      const synth::SynthUtterance& u = it->second;
       Alignment a;
-      a.phones = u->phones;
+      a.phones = u.phones;
       animation::AnimationConfig cfg = stage;
       cfg.fps = c.fps;
+      // animate_speech's two steps, timed apart; the energy is measured either way for the level table.
       const auto t0 = std::chrono::steady_clock::now();
-      auto frames = animation::animate_speech(a, *map, cfg, u->samples, u->sample_rate);
+      auto energy = animation::measure_voice_energy(u.samples, u.sample_rate, a, cfg.energy);
+      if (!energy) {
+        log::error("{}", energy.error().describe());
+        return 1;
+      }
       const auto t1 = std::chrono::steady_clock::now();
-      auto energy = animation::measure_voice_energy(u->samples, u->sample_rate, a, cfg.energy);
+      auto frames = animation::animate(a, *map, cfg, u.duration(),
+                                       cfg.voice_energy ? std::span<const animation::ArticulationScale>(energy->phones)
+                                                        : std::span<const animation::ArticulationScale>());
       const auto t2 = std::chrono::steady_clock::now();
-      c.stage_s_per_s.push_back(std::chrono::duration<double>(t1 - t0).count() / u->duration());
-      c.energy_s_per_s.push_back(std::chrono::duration<double>(t2 - t1).count() / u->duration());
-      if (auto& e = energy) {
-        for (const auto& syl : e->syllables) {
-          auto& [sum, n] = c.vowel_level[a.phones[syl.phone].phone];
-          sum += syl.level_db - e->line_db;
-          ++n;
-        }
+      c.stage_s_per_s.push_back(std::chrono::duration<double>(t2 - t0).count() / u.duration());
+      c.energy_s_per_s.push_back(std::chrono::duration<double>(t1 - t0).count() / u.duration());
+      for (const auto& syl : energy->syllables) {
+        auto& [sum, n] = c.vowel_level[a.phones[syl.phone].phone];
+        sum += syl.level_db - energy->line_db;
+        ++n;
       }
       if (!frames) {
         log::error("{}", frames.error().describe());
@@ -200,7 +211,7 @@ int main(int argc, char** argv) {
       std::vector<bench::Mouth> mouths;
       mouths.reserve(frames->size());
       for (const FaceState& f : *frames) mouths.push_back(gauge->measure(f));
-      bench::score_utterance(u->phones, mouths, c.fps, text, c.tally);
+      bench::score_utterance(u.phones, mouths, c.fps, text, c.tally);
     }
   }
   const std::string s = report(conditions);

@@ -174,6 +174,7 @@ int main(int argc, char** argv) {
   auto solver = face::FrameSolver::create(*model, face::UserFace{fit.neutral, units}, camera);
   if (!solver) return fail(solver.error());
   const Eigen::VectorXd target = Eigen::VectorXd::Constant(46, 0.05);
+  const face::PhonemeTarget phoneme{target, 0.0};
   std::vector<double> video_ms, joint_ms;
   for (int mode = 0; mode < 2; ++mode) {
     face::FrameState state = solver->start_state(fit.pose);
@@ -204,7 +205,7 @@ int main(int argc, char** argv) {
     if (!tracker) return fail(tracker.error());
     for (std::size_t i = 0; i < video.size(); ++i) {
       const auto t0 = Clock::now();
-      auto r = tracker->track(video[i], &target);
+      auto r = tracker->track(video[i], &phoneme);
       const double ms = ms_since(t0);
       if (!r) return fail(r.error());
       if (i > 0 && r->landmarks.mode == LandmarkMode::tracked) tracker_ms.push_back(ms);

@@ -212,13 +212,13 @@ int run_track(const TrackOptions& o) {
     if (!next) return fail_with(next.error());
     if (!next->has_value()) break;
     const VideoFrame& frame = **next;
-    const std::optional<Eigen::VectorXd> target = targets ? targets->at(frame.time_s) : std::nullopt;
+    const std::optional<face::PhonemeTarget> target = targets ? targets->at(frame.time_s) : std::nullopt;
     if (targets && !target && !told_audio_ended) {
       told_audio_ended = true;
       log::info("track: the audio ends at {:.3f} s: the frames from {:.3f} s on are tracked {}", audio->duration(),
                 frame.time_s, mode == "audio" ? "as held (no speech, no video)" : "from the video alone");
     }
-    auto tracked = tracker->track(frame, target ? &*target : nullptr, target ? targets->closure_at(frame.time_s) : 0.0);
+    auto tracked = tracker->track(frame, target ? &*target : nullptr);
     if (!tracked) return fail_with(tracked.error());
     if (tracked->landmarks.has_face()) ++with_face;
     records.push_back(track_record(*tracked));

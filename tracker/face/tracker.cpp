@@ -22,13 +22,10 @@ Result<PhonemeTargets> PhonemeTargets::create(const Alignment& alignment, const 
   return PhonemeTargets(std::move(*coarticulator), map, audio_duration_s);
 }
 
-std::optional<Eigen::VectorXd> PhonemeTargets::at(double time_s) const {
+std::optional<PhonemeTarget> PhonemeTargets::at(double time_s) const {
   if (time_s > duration_s_) return std::nullopt;
-  return Eigen::VectorXd(animation::phoneme_target(map_, coarticulator_.weights(time_s)).head(46));
-}
-
-double PhonemeTargets::closure_at(double time_s) const {
-  return time_s > duration_s_ ? 0.0 : coarticulator_.weights(time_s).closure;
+  const animation::PhoneWeights p = coarticulator_.weights(time_s);
+  return PhonemeTarget{animation::phoneme_target(map_, p).head(46), p.closure};
 }
 
 Result<Tracker> Tracker::create(const FaceModel& model, std::unique_ptr<LandmarkDetector> detector, int width,
@@ -136,8 +133,7 @@ Result<FramePupils> Tracker::apply_eyes(const VideoFrame& frame, const FrameLand
   return *pupils;
 }
 
-Result<TrackedFrame> Tracker::track(const VideoFrame& frame, const Eigen::VectorXd* phoneme_target,
-                                    double closure) {
+Result<TrackedFrame> Tracker::track(const VideoFrame& frame, const PhonemeTarget* phoneme_target) {
   if (frame.width != width_ || frame.height != height_)
     return Error{ErrorCode::invalid_argument,
                  "a " + std::to_string(frame.width) + "x" + std::to_string(frame.height) + " frame in a " +
@@ -160,8 +156,9 @@ Result<TrackedFrame> Tracker::track(const VideoFrame& frame, const Eigen::Vector
       return started.error();
   // Without a face (or in audio mode) the speech alone moves the face; with neither the state is held.
   if (solver_ && (has_face || phoneme_target)) {
-    auto solved = solver_->solve(has_face ? &out.landmarks.points : nullptr, phoneme_target, state_,
-                                 phoneme_target ? closure : 0.0);
+    auto solved = solver_->solve(has_face ? &out.landmarks.points : nullptr,
+                                 phoneme_target ? &phoneme_target->units : nullptr, state_,
+                                 phoneme_target ? phoneme_target->closure : 0.0);
     if (!solved) return solved.error();
     state_ = std::move(*solved);
     if (has_face && config_.eyes_from_pupils) {

@@ -10,12 +10,6 @@
 namespace persona::animation {
 namespace {
 
-bool is_vowel(std::string_view p) {
-  for (auto v : {"AA", "AE", "AH", "AO", "AW", "AY", "EH", "ER", "EY", "IH", "IY", "OW", "OY", "UH", "UW"})
-    if (p == v) return true;
-  return false;
-}
-
 double median(std::vector<double> v) {
   if (v.empty()) return 0.0;
   const auto mid = v.begin() + std::ptrdiff_t(v.size() / 2);

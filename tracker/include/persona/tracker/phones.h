@@ -3,6 +3,7 @@
 // speech stage hands to the animation stage.
 #include <array>
 #include <cstddef>
+#include <initializer_list>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -21,6 +22,13 @@ inline constexpr std::size_t kSilence = kNumPhones;
 
 // Upper-case CMU phone (stress digits allowed and ignored) -> index; "SIL"/"sil" -> kSilence.
 std::optional<std::size_t> phone_index(std::string_view phone);
+
+// The 15 vowels (a syllable's nucleus) of kPhoneNames, by name without stress.
+inline bool is_vowel(std::string_view phone) {
+  for (std::string_view v : {"AA", "AE", "AH", "AO", "AW", "AY", "EH", "ER", "EY", "IH", "IY", "OW", "OY", "UH", "UW"})
+    if (phone == v) return true;
+  return false;
+}
 
 struct TimedWord {
   std::string word;

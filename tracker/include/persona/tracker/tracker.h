@@ -28,9 +28,16 @@
 
 namespace persona::face {
 
-// The phoneme term's target M p^t at a time, from the speech's timed phones. Past the end of the audio
-// there is none: what the face did there is unknown (it is not silence), so those frames are solved
-// from the video alone.
+// The phoneme term at one time: its target M p^t on the 46 units and how much a closure phone holds
+// the lips and jaw there (animation::PhoneWeights::closure), which weighs the term (frame_solver.h).
+struct PhonemeTarget {
+  Eigen::VectorXd units;
+  double closure = 0.0;
+};
+
+// The phoneme term at any time, from the speech's timed phones. Past the end of the audio there is
+// none: what the face did there is unknown (it is not silence), so those frames are solved from the
+// video alone.
 class PhonemeTargets {
  public:
   // `scales`: the voice's energy per phone (animation::measure_voice_energy), or none.
@@ -39,10 +46,8 @@ class PhonemeTargets {
   static Result<PhonemeTargets> create(const Alignment& alignment, const animation::PhonemeMap& map,
                                        double audio_duration_s,
                                        std::span<const animation::ArticulationScale> scales = {});
-  // The 46 unit targets at `time_s`, or nothing when it is past the end of the audio.
-  std::optional<Eigen::VectorXd> at(double time_s) const;
-  // How much a closure phone holds the lips and jaw at `time_s` (animation::PhoneWeights::closure).
-  double closure_at(double time_s) const;
+  // The term at `time_s`, or nothing when it is past the end of the audio.
+  std::optional<PhonemeTarget> at(double time_s) const;
   double audio_duration_s() const { return duration_s_; }
 
  private:
@@ -96,11 +101,10 @@ class Tracker {
   static Result<Tracker> create(const FaceModel& model, std::unique_ptr<LandmarkDetector> detector, int width,
                                 int height, const TrackerConfig& config = {});
 
-  // One frame, in order. `phoneme_target` (46 coefficients, M p^t at the frame's time) absent: the frame
-  // is solved from its landmarks alone; `closure`: PhonemeTargets::closure_at the frame's time. Errors:
-  // invalid_argument for a frame of another size; those of the detector, the identity fit, the transfer
-  // and the solve.
-  Result<TrackedFrame> track(const VideoFrame& frame, const Eigen::VectorXd* phoneme_target, double closure = 0.0);
+  // One frame, in order. `phoneme_target` (PhonemeTargets::at the frame's time) absent: the frame is
+  // solved from its landmarks alone. Errors: invalid_argument for a frame of another size; those of the
+  // detector, the identity fit, the transfer and the solve.
+  Result<TrackedFrame> track(const VideoFrame& frame, const PhonemeTarget* phoneme_target);
 
   // The user's face from chosen neutral frames (one, or several views: face::fit_identity on all of
   // them) instead of the first frame with a face; call it before the first track(). Errors:
