@@ -30,8 +30,9 @@ namespace fs = std::filesystem;
 const fs::path kDir = fs::path(PERSONA_SHARED_DATA_DIR) / "grid-dev";
 
 // Bounds from the figures this test measures (docs/closed_loop.md): rigid jitter 0.88-1.53% of the
-// eye-corner distance, jawOpen correlation video~audio 0.445-0.724. Margins: the worst jitter plus a
-// fifth, the lowest correlation less 0.085. No first frame is warned about as not neutral.
+// eye-corner distance, jawOpen correlation video~audio 0.445-0.724 (0.559-0.739 since the head's new
+// mouth and the closure weight; the bound stays). Margins: the worst jitter plus a fifth, the lowest
+// correlation less 0.085. No first frame is warned about as not neutral.
 constexpr double kMaxJitter = 0.0184;
 constexpr double kMinJawCorrelation = 0.36;
 
