@@ -1,6 +1,6 @@
 // The audio path's articulation on the reference head (bench/lip_sync), on a few generated
 // sentences rich in P, B, M, F and V: the lips meet inside every bilabial, the open vowels keep
-// their opening, the mouth rests in long pauses. Bounds sit a margin from what the full harness
+// their opening, every line ends with the mouth at rest. Bounds sit a margin from what the full harness
 // measures (docs/lip_sync.md).
 #include <gtest/gtest.h>
 
@@ -91,6 +91,8 @@ TEST_P(LipSync, BilabialsCloseLabiodentalsTouchAndVowelsStayOpen) {
   EXPECT_EQ(t.labiodentals_touching, t.labiodentals) << "worst: " << t.worst_labiodental << " mm";
   ASSERT_TRUE(t.vowel_opening.count("AA"));
   EXPECT_GE(bench::LipSyncTally::mean(t.vowel_opening.at("AA")), 8.0);
+  ASSERT_GE(t.pauses, 3);
+  EXPECT_EQ(t.pauses_closed, t.pauses) << "worst rest: " << t.worst_pause;
   std::printf("bilabials %d, worst gap %.2f mm; labiodentals %d, worst %.2f mm; AA %.1f mm; line ends %d / %d closed\n",
               t.bilabials, t.worst_bilabial_gap, t.labiodentals, t.worst_labiodental,
               bench::LipSyncTally::mean(t.vowel_opening.at("AA")), t.pauses_closed, t.pauses);

@@ -200,6 +200,37 @@ TEST(Animation, PausesHoldRelaxOrRest) {
   EXPECT_LT(rest, 0.02) << "a long pause goes to rest";
 }
 
+// A line's clip ends at rest, where the next one starts, even when the recording stops 90 ms after the
+// last vowel (flite's kal16 voice does) or the alignment runs past the audio; the mouth closes over the
+// final silence, not in a jump at its start.
+TEST(Animation, ALineEndsAtRestWhenTheAudioStopsSoonAfterTheLastPhone) {
+  const double aa = bundled().at(0, Unit::jawOpen);
+  for (double fps : {30.0, 60.0}) {
+    for (double alignment_silence : {0.09, 0.3}) {  // the alignment's final silence; the audio has 0.09 s
+      const auto a = seq({{"SIL", 0.3}, {"M", 0.08}, {"AA", 0.2}, {"SIL", alignment_silence}});
+      AnimationConfig cfg;
+      cfg.fps = fps;
+      const double duration = 0.3 + 0.08 + 0.2 + 0.09;
+      auto frames = animate(a, bundled(), cfg, duration).value();
+      ASSERT_EQ(frames.size(), static_cast<std::size_t>(std::ceil(duration * fps - 1e-9)));
+      EXPECT_GT(at(frames, 0.3 + 0.08 + 0.1, fps).unit(Unit::jawOpen), 0.5 * aa);
+      const FaceState& last = frames.back();
+      for (std::size_t u = 0; u < kNumUnits; ++u)
+        EXPECT_LT(last.units[u], 0.05f) << unit_names()[u] << " @" << fps << " fps";
+      // The first frame of the silence is still on its way: the close takes time.
+      const auto k = static_cast<std::size_t>(std::ceil(0.58 * fps));
+      EXPECT_GT(frames[k].unit(Unit::jawOpen), 0.2 * aa) << fps;
+    }
+  }
+  // An alignment that stops before the audio ends is followed by rest too.
+  const auto short_alignment = seq({{"SIL", 0.3}, {"AA", 0.2}});
+  auto frames = animate(short_alignment, bundled(), {}, 0.6).value();
+  EXPECT_LT(frames.back().unit(Unit::jawOpen), 0.05f);
+  auto co = Coarticulator::create(short_alignment, {}, {}, 0.6).value();
+  EXPECT_EQ(co.weights(0.3 + 0.2 + 0.08).rest, 1.0);
+  EXPECT_EQ(co.weights(0.4).rest, 0.0);
+}
+
 TEST(Animation, PhoneVectorsAreConvex) {
   const auto a = seq({{"SIL", 0.2}, {"DH", 0.05}, {"AH", 0.08}, {"K", 0.07}, {"AE", 0.12}, {"T", 0.08}, {"SIL", 0.2}});
   auto co = Coarticulator::create(a).value();
@@ -218,18 +249,19 @@ TEST(Animation, PhoneVectorsAreConvex) {
 
 TEST(Animation, MatchesTheClosedFormRecursion) {
   // Diagonal energy: b_t = clamp((w M p^t + 10 b_{t-1}) / (w + 10)), w = 15 on the tongue and
-  // 15 (1 + 9 closure) on the lips and jaw (closure_weight 10).
+  // 15 (1 + 9 max(closure, rest)) on the lips and jaw (closure_weight 10; the line's final rest).
   const auto a = seq({{"SIL", 0.2}, {"M", 0.08}, {"AY", 0.2}, {"SH", 0.1}, {"UW", 0.2}, {"SIL", 0.3}});
   AnimationConfig cfg;
   auto frames = animate(a, bundled(), cfg).value();
-  auto co = Coarticulator::create(a).value();
+  auto co = Coarticulator::create(a, {}, {}, 1.08).value();
   ASSERT_GT(frames.size(), 30u);  // 1.08 s at 30 fps
   ChannelVector prev = ChannelVector::Zero();
-  int closure_frames = 0;
+  int closure_frames = 0, rest_frames = 0;
   for (const auto& f : frames) {
     const PhoneWeights p = co.weights(f.time_s);
     closure_frames += p.closure > 0.5;
-    ChannelVector w = ChannelVector::Constant(15.0 * (1.0 + 9.0 * p.closure));
+    rest_frames += p.rest > 0.5;
+    ChannelVector w = ChannelVector::Constant(15.0 * (1.0 + 9.0 * std::max(p.closure, p.rest)));
     w[kTongueChannel] = 15.0;
     const ChannelVector b = ((w.cwiseProduct(phoneme_target(bundled(), p)) + 10.0 * prev).cwiseQuotient(
                                  w + ChannelVector::Constant(10.0)))
@@ -239,6 +271,7 @@ TEST(Animation, MatchesTheClosedFormRecursion) {
     prev = b;
   }
   EXPECT_GE(closure_frames, 2);  // the 80 ms M
+  EXPECT_GE(rest_frames, 5);     // the final 300 ms of silence
 }
 
 TEST(Animation, AudioTermsComposeWithAnExtraQuadraticTerm) {

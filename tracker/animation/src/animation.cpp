@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <string>
 
 #include "persona/core/log.h"
@@ -47,7 +48,8 @@ Articulator articulator_of(std::size_t channel) {
 }
 
 Result<Coarticulator> Coarticulator::create(const Alignment& alignment, const CoarticulationConfig& config,
-                                            std::span<const ArticulationScale> scales) {
+                                            std::span<const ArticulationScale> scales, double end_s) {
+  if (!(end_s > 0.0)) return Error{ErrorCode::invalid_argument, "the output's end must be positive", "coarticulation"};
   if (!scales.empty() && scales.size() != alignment.phones.size())
     return Error{ErrorCode::invalid_argument, "one articulation scale per phone is needed", "coarticulation"};
   for (std::size_t i = 0; i < scales.size(); ++i)
@@ -68,7 +70,8 @@ Result<Coarticulator> Coarticulator::create(const Alignment& alignment, const Co
     if (!col) return Error{ErrorCode::invalid_data, "unknown phone (expected a CMU phone or SIL)", where};
     if (!std::isfinite(p.start) || !std::isfinite(p.end) || p.end < p.start)
       return Error{ErrorCode::invalid_data, "phone times are not finite or end before they start", where};
-    if (p.end > p.start) raw.push_back({*col, p.start, p.end, scales.empty() ? ArticulationScale{} : scales[i]});
+    const double end = std::min(p.end, end_s);
+    if (end > p.start) raw.push_back({*col, p.start, end, scales.empty() ? ArticulationScale{} : scales[i]});
   }
   std::stable_sort(raw.begin(), raw.end(), [](const Raw& a, const Raw& b) { return a.start < b.start; });
   // Gaps between phones are silence; overlaps are cut at the later start.
@@ -85,6 +88,14 @@ Result<Coarticulator> Coarticulator::create(const Alignment& alignment, const Co
       segs.push_back(cur);
     }
     cursor = cur.end;
+  }
+  // An alignment that stops before the output's end is followed by silence to it.
+  if (std::isfinite(end_s) && end_s > cursor + 1e-6) {
+    if (!segs.empty() && segs.back().phone == kSilence) {
+      segs.back().end = end_s;
+    } else {
+      segs.push_back({kSilence, cursor, end_s, {}});
+    }
   }
 
   Coarticulator c;
@@ -112,6 +123,7 @@ Result<Coarticulator> Coarticulator::create(const Alignment& alignment, const Co
       s.fall_end = r.end;
       if (i == 0) s.rise_start = s.full_start = -1e30;  // rest from the very beginning
       if (i + 1 == n) s.full_end = s.fall_end = 1e30;   // ... and to the very end
+      s.line_end = i > 0 && i + 1 == n;
     } else {
       const bool lip_heavy = cls == PhoneClass::protrusion;
       const double onset = lip_heavy ? config.onset_protrusion_s : config.onset_s;
@@ -192,14 +204,22 @@ PhoneWeights Coarticulator::weights(double t) const {
     owner = &*next;
     p.closure = smoothstep(next->start - config_.closure_ramp_s, next->start, t);
   }
-  if (owner && p.closure > 0.0) {
+  // ... and the line's final silence takes them to rest by line_end_rest_s after its start.
+  double ownership = p.closure;
+  if (!owner && next != segments_.begin() && std::prev(next)->line_end) {
+    owner = &*std::prev(next);
+    const double d = owner->end - owner->start;
+    p.rest = smoothstep(owner->start, owner->start + std::min(config_.line_end_rest_s, d / 2), t);
+    ownership = p.rest;
+  }
+  if (owner && ownership > 0.0) {
     for (Articulator a : {Articulator::lips, Articulator::jaw}) {
       auto& row = p.w[static_cast<std::size_t>(a)];
-      for (double& v : row) v *= (1.0 - p.closure);
-      // The owner at full strength (a closure's own scale is 1): its column's scale is the blend.
+      for (double& v : row) v *= (1.0 - ownership);
+      // The owner at full strength (its own scale is 1): its column's scale is the blend.
       double& scale = p.scale[static_cast<std::size_t>(a)][owner->phone];
-      const double total = row[owner->phone] + p.closure;
-      scale = (row[owner->phone] * scale + p.closure) / total;
+      const double total = row[owner->phone] + ownership;
+      scale = (row[owner->phone] * scale + ownership) / total;
       row[owner->phone] = total;
     }
   }
@@ -249,14 +269,15 @@ Result<std::vector<FaceState>> animate(const Alignment& alignment, const Phoneme
     return Error{ErrorCode::invalid_argument, "energy weights must be non-negative and not both 0", "animation"};
   if (!(config.closure_weight >= 1.0 && config.closure_weight <= 1e6))
     return Error{ErrorCode::invalid_argument, "closure_weight must be in [1, 1e6]", "animation"};
-  auto co = Coarticulator::create(alignment, config.coarticulation, scales);
-  if (!co) return co.error();
   if (!(duration_s >= 0.0)) {
     duration_s = 0.0;
     for (const auto& p : alignment.phones) duration_s = std::max(duration_s, p.end);
   }
   if (!std::isfinite(duration_s) || duration_s > 24 * 3600.0)
     return Error{ErrorCode::invalid_argument, "duration is not finite or longer than a day", "animation"};
+  auto co = Coarticulator::create(alignment, config.coarticulation, scales,
+                                  duration_s > 0.0 ? duration_s : std::numeric_limits<double>::infinity());
+  if (!co) return co.error();
   const auto frames = std::max<std::size_t>(1, static_cast<std::size_t>(std::ceil(duration_s * config.fps - 1e-9)));
 
   const auto n = static_cast<Eigen::Index>(kNumChannels);
@@ -273,7 +294,8 @@ Result<std::vector<FaceState>> animate(const Alignment& alignment, const Phoneme
     // Audio only, the Hessian is diagonal; the same solver takes the joint tracker's full one.
     H.setZero();
     g.setZero();
-    if (auto a = add_audio_terms(target, prev, config, H, g, p.closure); !a) return a.error();
+    // The line's final rest is reached like a closure; the joint tracker leaves it to the video.
+    if (auto a = add_audio_terms(target, prev, config, H, g, std::max(p.closure, p.rest)); !a) return a.error();
     Eigen::VectorXd b = prev;
     auto r = solve_box_qp(H, g, b, lo, hi);
     if (!r) return r.error();

@@ -5,6 +5,7 @@
 // with M the phone-to-units matrix (phoneme_map.h). The model and its constants: docs/animation.md.
 #include <array>
 #include <cstddef>
+#include <limits>
 #include <span>
 #include <vector>
 
@@ -44,6 +45,11 @@ struct CoarticulationConfig {
   double hold_s = 0.120;
   double relax_s = 0.350;
   double relax_dominance = 0.5;
+  // The line's end: its final silence owns the lips and jaw (PhoneWeights::rest), so that the mouth is
+  // at rest this long after the last phone, or half-way through a shorter final silence. A clip then
+  // ends where the next one (or the game's idle pose) starts, even when the recording stops 100 ms
+  // after the last word.
+  double line_end_rest_s = 0.120;
 };
 
 struct AnimationConfig {
@@ -64,6 +70,7 @@ struct AnimationConfig {
 struct PhoneWeights {
   std::array<std::array<double, kNumPhoneColumns>, kNumArticulators> w{};
   double closure = 0.0;  // in [0, 1]: how much a closure phone (P B M F V) owns the lips and jaw now
+  double rest = 0.0;     // in [0, 1]: how much the line's final silence owns them (line_end_rest_s)
   // The voice's energy (voice_energy.h): how strongly each phone column of w is articulated on the lips
   // and the jaw now (the mean scale of the phone's segments, weighted as w is); the tongue is not scaled.
   std::array<std::array<double, kNumPhoneColumns>, 2> scale{};  // [Articulator::lips or jaw][column]
@@ -76,11 +83,14 @@ struct PhoneWeights {
 class Coarticulator {
  public:
   // `scales`: one per alignment phone (measure_voice_energy), or none (every phone at full strength).
-  // Closure phones keep full strength: the lips meet however softly a B is said.
+  // Closure phones keep full strength: the lips meet however softly a B is said. `end_s`: where the
+  // output ends (the audio's length); phones are cut there, so that an alignment that runs past the
+  // audio still brings the mouth to rest by its end.
   // Errors: unknown phone names, non-finite or negative-length times (ErrorCode::invalid_data); scales
   // of another count than the phones, or negative or non-finite (invalid_argument).
   static Result<Coarticulator> create(const Alignment& alignment, const CoarticulationConfig& config = {},
-                                      std::span<const ArticulationScale> scales = {});
+                                      std::span<const ArticulationScale> scales = {},
+                                      double end_s = std::numeric_limits<double>::infinity());
   PhoneWeights weights(double time_s) const;
 
  private:
@@ -90,6 +100,7 @@ class Coarticulator {
     double rise_start = 0, full_start = 0, full_end = 0, fall_end = 0;  // trapezoid envelope
     std::array<double, kNumArticulators> dominance{1, 1, 1};
     bool closure = false;  // P B M F V
+    bool line_end = false;  // the final silence (CoarticulationConfig::line_end_rest_s)
     ArticulationScale scale;
   };
   std::vector<Segment> segments_;
