@@ -1,5 +1,5 @@
 # persona_asset: the avatar on the CPU — glTF loading and validation, the CPU reference morph + skin
-# deformation, animation sampling and ARKit target-name binding. No Vulkan.
+# deformation, animation sampling, ARKit target-name binding and the glTF animation export. No Vulkan.
 add_library(persona_asset STATIC
   avatar_asset.cpp
   mesh_normals.cpp
@@ -10,6 +10,7 @@ add_library(persona_asset STATIC
   gltf_materials.cpp
   gltf_animation.cpp
   gltf_loader.cpp
+  gltf_export.cpp
   retarget.cpp
   deform_cpu.cpp)
 add_library(persona::asset ALIAS persona_asset)
