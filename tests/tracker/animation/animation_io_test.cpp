@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -106,4 +108,108 @@ TEST(AnimationIo, ReadsTheAlignmentJsonOfPersonaAlign) {
   EXPECT_FALSE(parse_alignment_json(R"({"phones": [{"phone": "AA", "start": "x", "end": 0.1}]})").ok());
   EXPECT_FALSE(parse_alignment_json("[").ok());
   EXPECT_EQ(read_alignment_json("/nonexistent.json").error().code, ErrorCode::not_found);
+}
+
+namespace {
+
+std::vector<std::string> split(const std::string& line) {
+  std::vector<std::string> cells;
+  std::stringstream ss(line);
+  for (std::string cell; std::getline(ss, cell, ',');) cells.push_back(cell);
+  return cells;
+}
+
+// Live Link Face's header, spelled out here rather than built from the code under test.
+const char* const kLiveLinkFaceHeader =
+    "Timecode,BlendShapeCount,EyeBlinkLeft,EyeLookDownLeft,EyeLookInLeft,EyeLookOutLeft,EyeLookUpLeft,EyeSquintLeft,"
+    "EyeWideLeft,EyeBlinkRight,EyeLookDownRight,EyeLookInRight,EyeLookOutRight,EyeLookUpRight,EyeSquintRight,"
+    "EyeWideRight,JawForward,JawRight,JawLeft,JawOpen,MouthClose,MouthFunnel,MouthPucker,MouthRight,MouthLeft,"
+    "MouthSmileLeft,MouthSmileRight,MouthFrownLeft,MouthFrownRight,MouthDimpleLeft,MouthDimpleRight,MouthStretchLeft,"
+    "MouthStretchRight,MouthRollLower,MouthRollUpper,MouthShrugLower,MouthShrugUpper,MouthPressLeft,MouthPressRight,"
+    "MouthLowerDownLeft,MouthLowerDownRight,MouthUpperUpLeft,MouthUpperUpRight,BrowDownLeft,BrowDownRight,BrowInnerUp,"
+    "BrowOuterUpLeft,BrowOuterUpRight,CheekPuff,CheekSquintLeft,CheekSquintRight,NoseSneerLeft,NoseSneerRight,"
+    "TongueOut,HeadYaw,HeadPitch,HeadRoll,LeftEyeYaw,LeftEyePitch,LeftEyeRoll,RightEyeYaw,RightEyePitch,RightEyeRoll";
+
+// (x, y, z, w) of Ry(yaw) Rx(pitch) Rz(roll).
+std::array<float, 4> yaw_pitch_roll_quat(double yaw, double pitch, double roll) {
+  const double cy = std::cos(yaw / 2), sy = std::sin(yaw / 2), cp = std::cos(pitch / 2), sp = std::sin(pitch / 2),
+               cr = std::cos(roll / 2), sr = std::sin(roll / 2);
+  // (cy + sy j)(cp + sp i)(cr + sr k)
+  const double w = cy * cp * cr + sy * sp * sr;
+  const double x = cy * sp * cr + sy * cp * sr;
+  const double y = sy * cp * cr - cy * sp * sr;
+  const double z = cy * cp * sr - sy * sp * cr;
+  return {float(x), float(y), float(z), float(w)};
+}
+
+}  // namespace
+
+TEST(AnimationIo, LiveLinkTimecodes) {
+  EXPECT_EQ(live_link_timecode(0.0, 30), "00:00:00:00.000");
+  EXPECT_EQ(live_link_timecode(1.5, 30), "00:00:01:15.000");
+  EXPECT_EQ(live_link_timecode(3661.0 + 29.0 / 30.0, 30), "01:01:01:29.000");
+  EXPECT_EQ(live_link_timecode(0.033, 30), "00:00:00:00.990");  // between frames: the fraction
+  EXPECT_EQ(live_link_timecode(1.0, 60), "00:00:01:00.000");
+  EXPECT_EQ(live_link_timecode(2.0 / 60.0, 60), "00:00:00:02.000");
+  // A rate that is not whole counts its frames against the whole rate: 30 frames at 29.97 is one second.
+  EXPECT_EQ(live_link_timecode(30.0 / 29.97, 29.97), "00:00:01:00.000");
+}
+
+TEST(AnimationIo, HeadAnglesComeBackFromThePose) {
+  HeadPose pose;
+  pose.rotation = yaw_pitch_roll_quat(0.3, -0.2, 0.1);
+  const auto ypr = head_yaw_pitch_roll(pose);
+  EXPECT_NEAR(ypr[0], 0.3f, 1e-5f);
+  EXPECT_NEAR(ypr[1], -0.2f, 1e-5f);
+  EXPECT_NEAR(ypr[2], 0.1f, 1e-5f);
+  const auto identity = head_yaw_pitch_roll(HeadPose{});
+  for (float a : identity) EXPECT_EQ(a, 0.0f);
+}
+
+TEST(AnimationIo, ArkitCsvHasLiveLinkFacesColumnsAndParsesBack) {
+  std::vector<FaceState> frames = sample_frames();
+  ASSERT_GT(frames.size(), 10u);
+  frames[5].pose.rotation = yaw_pitch_roll_quat(0.25, 0.05, -0.15);
+  frames[5].has_pose = true;
+  const std::string csv = frames_to_arkit_csv(frames, 30.0);
+  std::istringstream in(csv);
+  std::string line;
+  ASSERT_TRUE(std::getline(in, line));
+  EXPECT_EQ(line, kLiveLinkFaceHeader);
+  const std::vector<std::string> header = split(line);
+  ASSERT_EQ(header.size(), 2 + kLiveLinkFaceValueCount);
+  std::size_t row = 0;
+  while (std::getline(in, line)) {
+    ASSERT_LT(row, frames.size());
+    const std::vector<std::string> cells = split(line);
+    ASSERT_EQ(cells.size(), header.size()) << "row " << row;
+    EXPECT_EQ(cells[0], live_link_timecode(frames[row].time_s, 30.0));
+    EXPECT_EQ(cells[1], "61");
+    // Every shape's value under its Live Link Face name, exactly.
+    const auto weights = frames[row].arkit();
+    for (std::size_t a = 0; a < kNumArkit; ++a) {
+      std::string pascal(arkit_names()[a]);
+      pascal[0] = char(std::toupper(static_cast<unsigned char>(pascal[0])));
+      const auto col = std::find(header.begin(), header.end(), pascal) - header.begin();
+      ASSERT_LT(std::size_t(col), header.size()) << pascal;
+      EXPECT_EQ(std::stof(cells[std::size_t(col)]), weights[a]) << pascal << " row " << row;
+    }
+    const float yaw = std::stof(cells[54]), pitch = std::stof(cells[55]), roll = std::stof(cells[56]);
+    if (row == 5) {
+      EXPECT_NEAR(yaw, 0.25f, 1e-5f);
+      EXPECT_NEAR(pitch, 0.05f, 1e-5f);
+      EXPECT_NEAR(roll, -0.15f, 1e-5f);
+    } else {
+      EXPECT_EQ(yaw, 0.0f);
+      EXPECT_EQ(pitch, 0.0f);
+      EXPECT_EQ(roll, 0.0f);
+    }
+    for (std::size_t c = 57; c < cells.size(); ++c) EXPECT_EQ(cells[c], "0") << header[c];
+    ++row;
+  }
+  EXPECT_EQ(row, frames.size());
+  // The animation moves the jaw, so the JawOpen column is not all zeros.
+  float peak = 0;
+  for (const FaceState& f : frames) peak = std::max(peak, f.arkit()[std::size_t(Arkit::jawOpen)]);
+  EXPECT_GT(peak, 0.05f);
 }

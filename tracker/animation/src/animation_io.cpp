@@ -4,6 +4,7 @@
 #include <cctype>
 #include <charconv>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <sstream>
 
@@ -200,6 +201,69 @@ Result<std::vector<FaceState>> parse_frames_csv(std::string_view text, std::stri
   return out;
 }
 
+std::span<const Arkit, kNumArkit> live_link_face_order() {
+  using A = Arkit;
+  static constexpr std::array<Arkit, kNumArkit> kOrder = {
+      A::eyeBlinkLeft,     A::eyeLookDownLeft,     A::eyeLookInLeft,     A::eyeLookOutLeft,   A::eyeLookUpLeft,
+      A::eyeSquintLeft,    A::eyeWideLeft,         A::eyeBlinkRight,     A::eyeLookDownRight, A::eyeLookInRight,
+      A::eyeLookOutRight,  A::eyeLookUpRight,      A::eyeSquintRight,    A::eyeWideRight,     A::jawForward,
+      A::jawRight,         A::jawLeft,             A::jawOpen,           A::mouthClose,       A::mouthFunnel,
+      A::mouthPucker,      A::mouthRight,          A::mouthLeft,         A::mouthSmileLeft,   A::mouthSmileRight,
+      A::mouthFrownLeft,   A::mouthFrownRight,     A::mouthDimpleLeft,   A::mouthDimpleRight, A::mouthStretchLeft,
+      A::mouthStretchRight, A::mouthRollLower,     A::mouthRollUpper,    A::mouthShrugLower,  A::mouthShrugUpper,
+      A::mouthPressLeft,   A::mouthPressRight,     A::mouthLowerDownLeft, A::mouthLowerDownRight, A::mouthUpperUpLeft,
+      A::mouthUpperUpRight, A::browDownLeft,       A::browDownRight,     A::browInnerUp,      A::browOuterUpLeft,
+      A::browOuterUpRight, A::cheekPuff,           A::cheekSquintLeft,   A::cheekSquintRight, A::noseSneerLeft,
+      A::noseSneerRight,   A::tongueOut,
+  };
+  return kOrder;
+}
+
+std::string live_link_face_name(Arkit shape) {
+  std::string s(name(shape));
+  s[0] = static_cast<char>(std::toupper(static_cast<unsigned char>(s[0])));
+  return s;
+}
+
+std::string live_link_timecode(double t, double fps) {
+  const long long per_second = std::max(1LL, std::llround(fps));
+  // Thousandths of a frame since 0, so that a time on the frame grid gets ".000" despite rounding.
+  const long long milli_frames = std::llround(std::max(0.0, t) * fps * 1000.0);
+  const long long frames = milli_frames / 1000;
+  const long long seconds = frames / per_second;
+  char buf[48];
+  std::snprintf(buf, sizeof buf, "%02lld:%02lld:%02lld:%02lld.%03lld", seconds / 3600, seconds / 60 % 60, seconds % 60,
+                frames % per_second, milli_frames % 1000);
+  return buf;
+}
+
+std::array<float, 3> head_yaw_pitch_roll(const HeadPose& pose) {
+  const auto& q = pose.rotation;  // x, y, z, w
+  const double x = q[0], y = q[1], z = q[2], w = q[3];
+  // The entries of R = Ry Rx Rz that isolate each angle: R12 = -sin(pitch), R02 / R22 = tan(yaw),
+  // R10 / R11 = tan(roll).
+  const double r02 = 2 * (x * z + w * y), r22 = 1 - 2 * (x * x + y * y);
+  const double r12 = 2 * (y * z - w * x);
+  const double r10 = 2 * (x * y + w * z), r11 = 1 - 2 * (x * x + z * z);
+  return {static_cast<float>(std::atan2(r02, r22)), static_cast<float>(std::asin(std::clamp(-r12, -1.0, 1.0))),
+          static_cast<float>(std::atan2(r10, r11))};
+}
+
+std::string frames_to_arkit_csv(const std::vector<FaceState>& frames, double fps) {
+  std::string s = "Timecode,BlendShapeCount";
+  for (Arkit a : live_link_face_order()) s += "," + live_link_face_name(a);
+  s += ",HeadYaw,HeadPitch,HeadRoll,LeftEyeYaw,LeftEyePitch,LeftEyeRoll,RightEyeYaw,RightEyePitch,RightEyeRoll\n";
+  for (const FaceState& st : frames) {
+    s += live_link_timecode(st.time_s, fps) + "," + std::to_string(kLiveLinkFaceValueCount);
+    const auto weights = st.arkit();
+    for (Arkit a : live_link_face_order()) s += "," + fmt(weights[static_cast<std::size_t>(a)]);
+    const std::array<float, 3> head = st.has_pose ? head_yaw_pitch_roll(st.pose) : std::array<float, 3>{};
+    for (float v : head) s += "," + fmt(v);
+    s += ",0,0,0,0,0,0\n";
+  }
+  return s;
+}
+
 Result<void> write_frames(const std::string& path, const std::vector<FaceState>& frames, double fps) {
   std::string ext;
   if (auto dot = path.rfind('.'); dot != std::string::npos) ext = path.substr(dot + 1);
@@ -212,6 +276,10 @@ Result<void> write_frames(const std::string& path, const std::vector<FaceState>&
   } else {
     return Error{ErrorCode::invalid_argument, "the output must end in .json or .csv", path};
   }
+  return write_text_file(path, body);
+}
+
+Result<void> write_text_file(const std::string& path, std::string_view body) {
   std::ofstream out(path, std::ios::binary | std::ios::trunc);
   if (!out) return Error{ErrorCode::io, "cannot open the output for writing", path};
   out << body;
