@@ -1,5 +1,6 @@
 // persona animate: speech (or a saved alignment) -> per-frame FACS unit coefficients and ARKit weights,
-// as JSON or CSV. With --audio the phones come from the speech stage (known script with --text or
+// as JSON, CSV, ARKit CSV (Live Link Face's columns) or a glTF animation of the avatar (--format, else
+// --out's extension; frames_output.h). With --audio the phones come from the speech stage (known script with --text or
 // --text-file, else recognition); with --alignment from a file `persona align` wrote.
 #include <cmath>
 #include <optional>
@@ -8,6 +9,7 @@
 #include <string>
 
 #include "command.h"
+#include "frames_output.h"
 #include "speech_support.h"
 #include "persona/core/log.h"
 #include "persona/tracker/animation.h"
@@ -27,6 +29,8 @@ struct AnimateOptions {
   std::string alignment;
   std::string speaker;
   std::string out;
+  std::string format;  // empty: by --out's extension
+  std::string avatar;  // for --format gltf; empty: the reference head
   std::string phoneme_map = std::string(PERSONA_ASSETS_DIR) + "/phoneme_map/phone_to_units.json";
   double fps = 30.0;
   double duration = -1.0;
@@ -41,6 +45,8 @@ int run_animate(const AnimateOptions& o) {
     log::error("animate: give exactly one of --audio and --alignment");
     return kUsage;
   }
+  auto output = choose_output(o.format, o.out, o.avatar);
+  if (!output) return fail_with(output.error());
   auto map = animation::load_phoneme_map(o.phoneme_map);
   if (!map) return fail_with(map.error());
   // Phones from the audio through the speech stage, or from a saved alignment (no audio: no voice energy).
@@ -62,7 +68,7 @@ int run_animate(const AnimateOptions& o) {
   auto frames = clip ? animation::animate_speech(*alignment, *map, cfg, clip->samples, clip->sample_rate, o.duration)
                      : animation::animate(*alignment, *map, cfg, o.duration);
   if (!frames) return fail_with(frames.error());
-  if (auto w = animation::write_frames(o.out, frames.value(), o.fps); !w) return fail_with(w.error());
+  if (auto w = write_face_frames(output->format, o.out, frames.value(), o.fps, output->avatar); !w) return fail_with(w.error());
   log::info("animate: {} phones -> {} frames at {} fps -> {}", alignment->phones.size(), frames->size(), o.fps, o.out);
   return kOk;
 }
@@ -85,7 +91,12 @@ PERSONA_COMMAND(
       sub.add_option("--alignment", o->alignment, "alignment JSON written by `persona align`, instead of --audio")
           ->excludes(audio);
       sub.add_option("--speaker", o->speaker, "speaker profile from `persona speaker` (adapts recognition)")->needs(audio);
-      sub.add_option("--out", o->out, "output file, .json or .csv")->required();
+      sub.add_option("--out", o->out, "output file: .json, .csv or .glb (the format by its extension unless --format)")
+          ->required();
+      sub.add_option("--format", o->format,
+                     "json, csv, arkit-csv (Live Link Face's columns) or gltf (the avatar animated, .glb)")
+          ->check(CLI::IsMember(kOutputFormatNames));
+      sub.add_option("--avatar", o->avatar, "glTF avatar with ARKit-named targets for gltf; default: the reference head");
       sub.add_option("--fps", o->fps, "output frame rate")->check(CLI::Range(1.0, 1000.0))->capture_default_str();
       sub.add_option("--duration", o->duration, "seconds to cover (default: the audio's length, or the alignment's end)");
       sub.add_option("--phoneme-map", o->phoneme_map, "phone-to-units table (JSON)")->capture_default_str();

@@ -1,5 +1,6 @@
 // persona track: a face video (and its speech) -> head pose, 46 unit coefficients, ARKit weights, landmarks
-// and confidence per frame (face::Tracker), written as JSON or CSV (track_output.h) and optionally as a
+// and confidence per frame (face::Tracker), written as JSON or CSV (track_output.h), or as ARKit CSV or a
+// glTF animation of the avatar (--format, else --out's extension; frames_output.h), and optionally as a
 // video of the input beside the avatar (track_render.h). The speech is --audio, else the video's own
 // audio track. Joint mode (the default with speech) adds the phoneme term M p^t at each frame's time;
 // frames past the end of the audio are solved from the video alone, and audio past the last frame is
@@ -33,6 +34,7 @@ struct TrackOptions {
   int camera = -1;             // a camera index instead of a video
   std::size_t max_frames = 0;  // 0: to the end of the source
   std::string out;
+  std::string format;  // empty: by --out's extension
   std::string render_out;
   std::string avatar;
   double fps = 25.0;  // for a folder of images
@@ -133,7 +135,8 @@ Result<std::vector<VideoFrame>> frames_at(const TrackOptions& o, bool from_folde
 }
 
 int run_track(const TrackOptions& o) {
-  if (!is_track_output(o.out)) return fail_with(Error{ErrorCode::invalid_argument, "--out must end in .json or .csv", o.out});
+  auto output = choose_output(o.format, o.out, o.avatar);
+  if (!output) return fail_with(output.error());
   std::error_code ec;
   const bool from_camera = o.camera >= 0;
   const bool from_folder = !from_camera && std::filesystem::is_directory(o.video, ec);
@@ -196,13 +199,14 @@ int run_track(const TrackOptions& o) {
       if (!w) return fail_with(w.error());
       wav.emplace(std::move(*w));
     }
-    auto r = TrackRenderer::open(o.render_out, o.avatar.empty() ? default_avatar_path() : o.avatar,
+    auto r = TrackRenderer::open(o.render_out, output->avatar,
                                  (*source)->width(), (*source)->height(), fps, wav ? wav->path() : std::filesystem::path());
     if (!r) return fail_with(r.error());
     renderer.emplace(std::move(*r));
   }
 
   std::vector<TrackRecord> records;
+  std::vector<FaceState> faces;  // for the face-state exports: the rest face (no pose) before the first face
   int with_face = 0;
   double last_time = 0.0;
   bool told_audio_ended = false;
@@ -222,6 +226,10 @@ int run_track(const TrackOptions& o) {
     if (!tracked) return fail_with(tracked.error());
     if (tracked->landmarks.has_face()) ++with_face;
     records.push_back(track_record(*tracked));
+    FaceState face = tracked->face.value_or(FaceState{});
+    face.time_s = frame.time_s;
+    face.frame = faces.size();
+    faces.push_back(face);
     if (renderer)
       if (auto added = renderer->add(frame, *tracked); !added) return fail_with(added.error());
     last_time = frame.time_s;
@@ -237,7 +245,12 @@ int run_track(const TrackOptions& o) {
                            from_camera ? "camera " + std::to_string(o.camera) : o.video});
   if (renderer)
     if (auto closed = renderer->close(); !closed) return fail_with(closed.error());
-  if (auto written = write_track(o.out, records, fps, mode); !written) return fail_with(written.error());
+  const OutputFormat format = output->format;
+  const bool table = format == OutputFormat::json || format == OutputFormat::csv;
+  if (auto written = table ? write_track(o.out, records, fps, mode, format)
+                           : write_face_frames(format, o.out, faces, fps, output->avatar);
+      !written)
+    return fail_with(written.error());
   log::info("track: {} frames, {} with a face, {} mode -> {}{}", records.size(), with_face, mode, o.out,
             o.render_out.empty() ? "" : " and " + o.render_out);
   return kOk;
@@ -276,10 +289,14 @@ PERSONA_COMMAND(
                      "landmark term)")
           ->check(CLI::PositiveNumber)
           ->capture_default_str();
-      sub.add_option("--out", o->out, "output file (.json or .csv)")->required();
+      sub.add_option("--out", o->out, "output file: .json, .csv or .glb (the format by its extension unless --format)")
+          ->required();
+      sub.add_option("--format", o->format,
+                     "json, csv (the track tables), arkit-csv (Live Link Face's columns) or gltf (the avatar animated, .glb)")
+          ->check(CLI::IsMember(kOutputFormatNames));
       sub.add_option("--render-out", o->render_out,
                      "also write a video (.mp4): each frame with its landmarks beside the avatar driven by the track, with the audio");
-      sub.add_option("--avatar", o->avatar, "glTF avatar with ARKit-named targets for --render-out; default: the reference head");
+      sub.add_option("--avatar", o->avatar, "glTF avatar with ARKit-named targets for --render-out and --format gltf; default: the reference head");
       sub.add_option("--fov", o->fov_deg, "the camera's horizontal field of view, degrees")
           ->check(CLI::Range(10.0, 150.0))
           ->capture_default_str();

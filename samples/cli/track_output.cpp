@@ -2,8 +2,6 @@
 
 #include <charconv>
 #include <cmath>
-#include <filesystem>
-#include <fstream>
 
 #include <nlohmann/json.hpp>
 
@@ -18,12 +16,6 @@ std::string shortest(T v) {
   char buf[32];
   const auto end = std::to_chars(buf, buf + sizeof buf, v).ptr;
   return std::string(buf, end);
-}
-
-std::string extension(const std::string& path) {
-  std::string ext = std::filesystem::path(path).extension().string();
-  for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
-  return ext;
 }
 
 std::string to_json(const std::vector<TrackRecord>& records, double fps, const std::string& mode) {
@@ -98,21 +90,11 @@ TrackRecord track_record(const face::TrackedFrame& frame) {
   return r;
 }
 
-bool is_track_output(const std::string& path) {
-  const std::string ext = extension(path);
-  return ext == ".json" || ext == ".csv";
-}
-
 Result<void> write_track(const std::string& path, const std::vector<TrackRecord>& records, double fps,
-                         const std::string& mode) {
-  const std::string ext = extension(path);
-  if (!is_track_output(path)) return Error{ErrorCode::invalid_argument, "--out must end in .json or .csv", path};
-  std::ofstream file(path, std::ios::binary | std::ios::trunc);
-  if (!file) return Error{ErrorCode::io, "cannot open for writing", path};
-  file << (ext == ".csv" ? to_csv(records) : to_json(records, fps, mode));
-  file.flush();
-  if (!file) return Error{ErrorCode::io, "write failed", path};
-  return {};
+                         const std::string& mode, OutputFormat format) {
+  if (format != OutputFormat::json && format != OutputFormat::csv)
+    return Error{ErrorCode::invalid_argument, "the track table is JSON or CSV", path};
+  return animation::write_text_file(path, format == OutputFormat::csv ? to_csv(records) : to_json(records, fps, mode));
 }
 
 }  // namespace persona::cli

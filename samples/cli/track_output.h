@@ -17,6 +17,7 @@
 #include "persona/core/blendshapes.h"
 #include "persona/core/error.h"
 #include "persona/tracker/tracker.h"
+#include "frames_output.h"
 
 namespace persona::cli {
 
@@ -36,10 +37,9 @@ struct TrackRecord {
 
 TrackRecord track_record(const face::TrackedFrame& frame);
 
-// Writes by the file's extension (.json or .csv); invalid_argument for another, io when writing fails.
+// Writes the JSON or CSV above (`format` json or csv; invalid_argument for another), io when writing fails.
+// The other formats are face-state exports (frames_output.h).
 Result<void> write_track(const std::string& path, const std::vector<TrackRecord>& records, double fps,
-                         const std::string& mode);
-// True when `path` ends in .json or .csv (what write_track takes).
-bool is_track_output(const std::string& path);
+                         const std::string& mode, OutputFormat format);
 
 }  // namespace persona::cli

@@ -9,4 +9,7 @@ if(TARGET persona)
   add_test(NAME cli_animate_voice_energy
     COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/cli_animate_test.sh $<TARGET_FILE:persona> ${CMAKE_CURRENT_BINARY_DIR}/cli-animate)
   set_tests_properties(cli_animate_voice_energy PROPERTIES LABELS cpu)
+  add_test(NAME cli_animate_formats
+    COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/cli_export_test.sh $<TARGET_FILE:persona> ${CMAKE_CURRENT_BINARY_DIR}/cli-export)
+  set_tests_properties(cli_animate_formats PROPERTIES LABELS cpu)
 endif()
