@@ -25,8 +25,8 @@ if(TARGET persona_engine)
   endif()
 endif()
 
-# `persona track`'s inputs and outputs on a video made from renders (own audio track, CSV, --render-out,
-# audio shorter or longer than the video); and the GRID clips of ../shared/data (skipped without them).
+# `persona track`'s inputs and outputs on a video made from renders (own audio track, CSV, ARKit CSV
+# and glTF, --render-out, audio shorter or longer than the video); and the GRID clips of ../shared/data (skipped without them).
 if(TARGET persona)
   persona_add_test(track_io_tests
     SOURCES track_io_test.cpp

@@ -1,10 +1,11 @@
 // `persona track`'s inputs and outputs on a short video made here: frames of the reference head rendered
 // by the engine (lavapipe) with the jaw moving, muxed by ffmpeg with a flite utterance. The video's
-// own audio track drives joint mode exactly as the same audio given with --audio; CSV output; the
-// --render-out video; audio shorter or longer than the video. The dlib model, ffmpeg and a Vulkan device
-// are required: their absence fails.
+// own audio track drives joint mode exactly as the same audio given with --audio; CSV output; the ARKit
+// CSV and glTF exports; the --render-out video; audio shorter or longer than the video. The dlib model,
+// ffmpeg and a Vulkan device are required: their absence fails.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdio>
@@ -19,6 +20,10 @@
 
 #include "persona/assets/face_model.h"
 #include "persona/core/blendshapes.h"
+#include "persona/engine/deform.h"
+#include "persona/engine/gltf_export.h"
+#include "persona/engine/gltf_loader.h"
+#include "persona/tracker/animation_io.h"
 #include "persona/tracker/audio.h"
 #include "persona/tracker/phoneme_map.h"
 #include "persona/tracker/synth.h"
@@ -216,6 +221,74 @@ TEST(TrackIo, CsvHasAHeaderAndARowPerFrame) {
     ++rows;
   }
   EXPECT_EQ(rows, std::size_t(kFrames));
+}
+
+// --format arkit-csv (explicit, whatever the extension) and a .glb by its extension carry the same
+// frames as the JSON: ARKit CSV rows by Live Link Face name and the head angles of the pose; the glTF
+// animation sampled at each frame's time gives its jawOpen and its head rotation (the reference head's
+// head joint rests at the identity).
+TEST(TrackIo, ArkitCsvAndGltfCarryTheTrack) {
+  REQUIRE_CLIP();
+  const test::TempDir tmp;
+  const auto j = track(clip().video, "--mode video", tmp / "t.json");
+  track(clip().video, "--mode video --format arkit-csv", tmp / "t.llf");
+  track(clip().video, "--mode video", tmp / "t.glb");
+  ASSERT_FALSE(j.is_discarded());
+  ASSERT_EQ(j.at("frames").size(), std::size_t(kFrames));
+  auto split = [](const std::string& s) {
+    std::vector<std::string> cells;
+    std::stringstream ss(s);
+    for (std::string cell; std::getline(ss, cell, ',');) cells.push_back(cell);
+    return cells;
+  };
+  std::ifstream in(tmp / "t.llf");
+  std::string line;
+  ASSERT_TRUE(std::getline(in, line));
+  const auto header = split(line);
+  ASSERT_EQ(header.size(), 63u);
+  const auto column = [&](const std::string& name) { return std::size_t(std::find(header.begin(), header.end(), name) - header.begin()); };
+  const std::size_t jaw_col = column("JawOpen"), yaw_col = column("HeadYaw");
+  ASSERT_LT(jaw_col, header.size());
+  ASSERT_LT(yaw_col, header.size());
+  std::size_t rows = 0;
+  for (; std::getline(in, line); ++rows) {
+    ASSERT_LT(rows, std::size_t(kFrames));
+    const auto cells = split(line);
+    const auto& f = j["frames"][rows];
+    ASSERT_TRUE(f.contains("arkit")) << "frame " << rows;
+    EXPECT_EQ(cells[0], animation::live_link_timecode(f["t"].get<double>(), 25.0));
+    EXPECT_NEAR(std::stod(cells[jaw_col]), f["arkit"]["jawOpen"].get<double>(), 1e-6) << "frame " << rows;
+    HeadPose pose;
+    const auto wxyz = f["rotation"].get<std::array<float, 4>>();
+    pose.rotation = {wxyz[1], wxyz[2], wxyz[3], wxyz[0]};
+    EXPECT_NEAR(std::stod(cells[yaw_col]), animation::head_yaw_pitch_roll(pose)[0], 1e-5) << "frame " << rows;
+  }
+  EXPECT_EQ(rows, std::size_t(kFrames));
+
+  auto glb = load_gltf(tmp / "t.glb");
+  ASSERT_TRUE(glb.ok()) << glb.error().describe();
+  const AvatarAsset& asset = **glb;
+  int anim = -1;
+  for (std::size_t a = 0; a < asset.animations.size(); ++a)
+    if (asset.animations[a].name == kExportedAnimationName) anim = int(a);
+  ASSERT_GE(anim, 0);
+  const int head = head_node(asset);
+  ASSERT_GE(head, 0);
+  const auto& names = asset.meshes[0].target_names;
+  const std::size_t jaw = std::size_t(std::find(names.begin(), names.end(), "jawOpen") - names.begin());
+  ASSERT_LT(jaw, names.size());
+  for (std::size_t i = 0; i < std::size_t(kFrames); ++i) {
+    const auto& f = j["frames"][i];
+    AvatarPose pose = AvatarPose::rest(asset);
+    ASSERT_TRUE(sample_animation(asset, anim, f["t"].get<float>(), pose).ok());
+    EXPECT_NEAR(pose.weights[0][jaw], f["arkit"]["jawOpen"].get<float>(), 1e-5f) << "frame " << i;
+    const glm::quat q = pose.local[std::size_t(head)].rotation;
+    const auto wxyz = f["rotation"].get<std::array<float, 4>>();
+    // q and -q are the same rotation: the export keeps consecutive keys on one side.
+    const float side = q.w * wxyz[0] + q.x * wxyz[1] + q.y * wxyz[2] + q.z * wxyz[3] < 0.0f ? -1.0f : 1.0f;
+    const std::array<float, 4> got{q.w, q.x, q.y, q.z};
+    for (std::size_t k = 0; k < 4; ++k) EXPECT_NEAR(side * got[k], wxyz[k], 1e-5f) << "frame " << i << " component " << k;
+  }
 }
 
 // --render-out: an H.264 video of the input (640x480) beside the avatar panel (480x480), every frame,
