@@ -35,7 +35,7 @@ std::string frames_to_json(const std::vector<FaceState>& frames, double fps);
 std::string frames_to_csv(const std::vector<FaceState>& frames);
 Result<std::vector<FaceState>> parse_frames_json(std::string_view text, std::string_view source = "frames");
 Result<std::vector<FaceState>> parse_frames_csv(std::string_view text, std::string_view source = "frames");
-// ARKit CSV in the layout of Live Link Face recordings, so that tools reading those (Unreal's Live Link
+// ARKit CSV in the layout of Live Link Face recordings, so that importers of those (Unreal's Live Link
 // Face importer, Blender and Maya add-ons) read ours:
 //   Timecode,BlendShapeCount,<52 shapes in Live Link Face's order, PascalCase: EyeBlinkLeft ...>,
 //   HeadYaw,HeadPitch,HeadRoll,LeftEyeYaw,LeftEyePitch,LeftEyeRoll,RightEyeYaw,RightEyePitch,RightEyeRoll
