@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <utility>
 #include <vector>
 
@@ -17,7 +18,9 @@ Result<PhonemeTargets> PhonemeTargets::create(const Alignment& alignment, const 
                                               std::span<const animation::ArticulationScale> scales) {
   if (!std::isfinite(audio_duration_s) || audio_duration_s < 0.0)
     return Error{ErrorCode::invalid_argument, "the audio's duration must be finite and non-negative", "PhonemeTargets"};
-  auto coarticulator = animation::Coarticulator::create(alignment, {}, scales);
+  // Cut at the audio's end as the animation stage cuts it, so that the line's end comes to rest there.
+  auto coarticulator = animation::Coarticulator::create(
+      alignment, {}, scales, audio_duration_s > 0.0 ? audio_duration_s : std::numeric_limits<double>::infinity());
   if (!coarticulator) return coarticulator.error();
   return PhonemeTargets(std::move(*coarticulator), map, audio_duration_s);
 }
@@ -25,7 +28,7 @@ Result<PhonemeTargets> PhonemeTargets::create(const Alignment& alignment, const 
 std::optional<PhonemeTarget> PhonemeTargets::at(double time_s) const {
   if (time_s > duration_s_) return std::nullopt;
   const animation::PhoneWeights p = coarticulator_.weights(time_s);
-  return PhonemeTarget{animation::phoneme_target(map_, p).head(46), p.closure};
+  return PhonemeTarget{animation::phoneme_target(map_, p).head(46), p.closure, p.rest};
 }
 
 Result<Tracker> Tracker::create(const FaceModel& model, std::unique_ptr<LandmarkDetector> detector, int width,
@@ -156,9 +159,12 @@ Result<TrackedFrame> Tracker::track(const VideoFrame& frame, const PhonemeTarget
       return started.error();
   // Without a face (or in audio mode) the speech alone moves the face; with neither the state is held.
   if (solver_ && (has_face || phoneme_target)) {
+    // The line's final rest weighs like a closure only where the speech alone moves the face (the
+    // animation stage's rule); with a face, what the mouth does after a line is the video's to say.
+    const double closure =
+        !phoneme_target ? 0.0 : has_face ? phoneme_target->closure : std::max(phoneme_target->closure, phoneme_target->rest);
     auto solved = solver_->solve(has_face ? &out.landmarks.points : nullptr,
-                                 phoneme_target ? &phoneme_target->units : nullptr, state_,
-                                 phoneme_target ? phoneme_target->closure : 0.0);
+                                 phoneme_target ? &phoneme_target->units : nullptr, state_, closure);
     if (!solved) return solved.error();
     state_ = std::move(*solved);
     if (has_face && config_.eyes_from_pupils) {
