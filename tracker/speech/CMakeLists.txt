@@ -24,3 +24,9 @@ persona_target_defaults(persona_speech)
 add_executable(persona_speech_wer tools/speech_wer.cpp)
 target_link_libraries(persona_speech_wer PRIVATE persona::speech persona::audio persona::synth)
 persona_target_defaults(persona_speech_wer)
+
+# Measurement tool for docs/speech.md (known-script mode on real speech: fallbacks, word boundaries
+# against the reference alignments, wrong scripts caught, speed).
+add_executable(persona_align_eval tools/align_eval.cpp)
+target_link_libraries(persona_align_eval PRIVATE persona::speech persona::audio nlohmann_json::nlohmann_json)
+persona_target_defaults(persona_align_eval)

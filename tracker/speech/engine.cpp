@@ -136,7 +136,9 @@ Result<Alignment> SpeechEngine::align_transcript(const AudioClip& clip, std::str
       std::string msg = "the audio is silent: nothing to align the script to";
       log::warn("{}", msg);
       rep.warnings.push_back(msg);
-      return impl_->silence(clip);
+      Alignment a = impl_->silence(clip);
+      a.script_matched = false;
+      return a;
     }
     Impl::TranscriptResult tr;
     std::vector<Utterance> utts;
@@ -149,7 +151,9 @@ Result<Alignment> SpeechEngine::align_transcript(const AudioClip& clip, std::str
         log::info("transcript: the word grammar {} the whole {:.0f} s ({}aligned, {:.1f}/frame, gap {:.1f}, {:.0f}% "
                   "unaligned); anchoring the script piece by piece", cut ? "does not fit" : "cannot cut",
                   clip.duration(), tr.aligned ? "" : "not ", tr.score_per_frame, tr.gap, 100 * tr.unaligned);
-        return impl_->align_anchored(clip, words, rep);
+        Alignment a = impl_->align_anchored(clip, words, rep);
+        a.script_matched = rep.route != "recognition";
+        return a;
       }
     } else {
       utts.push_back(Utterance{0, clip.samples.size()});
@@ -164,23 +168,32 @@ Result<Alignment> SpeechEngine::align_transcript(const AudioClip& clip, std::str
     rep.score_per_frame = tr.score_per_frame;
     rep.reference_scored = tr.referenced;
     rep.unaligned_speech = tr.unaligned;
+    rep.words_found = tr.found;
     rep.route = tr.route;
     if (!impl_->fits(tr)) {
       rep.script_mismatch = true;
       rep.used_recognition = true;
       std::string msg = tr.aligned
                             ? fmt::format("the script does not match the audio (alignment scores {:.0f}/frame below free "
-                                          "phone decoding, {:.0f}% of the speech left unaligned); using recognition "
-                                          "instead", tr.gap, 100 * tr.unaligned)
+                                          "phone decoding, {:.0f}% of the speech left unaligned, {:.0f}% of the "
+                                          "script's words found); using recognition instead",
+                                          tr.gap, 100 * tr.unaligned, 100 * tr.found)
                             : std::string("the script cannot be aligned to the audio; using recognition instead");
       log::warn("{}", msg);
       rep.warnings.push_back(msg);
       rep.route = "recognition";
       auto r = recognize(clip);
       if (!r) throw Exception(r.error());
+      r->script_matched = false;
       return std::move(r.value());
     }
-    return impl_->merge(clip, utts, pieces);
+    Alignment a = impl_->merge(clip, utts, pieces);
+    a.script_matched = true;
+    for (const auto& w : a.words)
+      if (!w.in_audio) log::info("script word '{}' not found in the audio (near {:.2f} s)", w.word, w.start);
+    for (const auto& u : a.unscripted)
+      log::info("speech outside the script at {:.2f}-{:.2f} s: '{}'", u.start, u.end, u.heard);
+    return a;
   });
 }
 

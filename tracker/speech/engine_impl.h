@@ -71,7 +71,25 @@ class Stopwatch {
 struct Piece {
   std::vector<TimedWord> words;   // seconds from the utterance start
   std::vector<TimedPhone> phones; // non-silence phones, seconds from the utterance start
+  std::vector<UnscriptedSpeech> unscripted;  // known-script mode: speech outside the script
 };
+
+// What the word grammar put in a gap between script words: a silence, a noise ([NOISE], [SPEECH])
+// or a hesitation ("uh", "um", "hmm") the script lacks; seconds from the utterance start.
+struct GapToken {
+  std::string dict;  // the decoder's entry
+  double start = 0.0;
+  double end = 0.0;
+};
+using Gaps = std::vector<std::vector<GapToken>>;  // per gap: before word k, k = 0..n
+
+// Hesitations the word grammar allows between words when the script lacks them (cmudict's words).
+// They are listed as speech outside the script but rest the face (SIL) like non-speech: a cough
+// can score as "uh" (the spliced-noise test), and a face mouthing it would be wrong.
+inline constexpr std::string_view kHesitations[] = {"uh", "um", "hmm"};
+inline bool is_hesitation(std::string_view w) {
+  return std::find(std::begin(kHesitations), std::end(kHesitations), w) != std::end(kHesitations);
+}
 
 inline std::string lower(std::string s) {
   for (auto& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
@@ -121,6 +139,7 @@ struct Decoders {
 
 struct SpeechEngine::Impl {
   using Piece = speech::detail::Piece;
+  using Gaps = speech::detail::Gaps;
 
   SpeechConfig cfg;
   std::filesystem::path dir;
@@ -158,10 +177,11 @@ struct SpeechEngine::Impl {
                      Piece& out, std::vector<bool>& sil_before, int32& score, int& frames);
   bool align_words(Decoders& d, std::vector<ScriptWord>& words, const std::vector<int16_t>& pcm,
                    std::vector<bool>& sil_before, std::vector<TimedWord>& spans, int32& score, int& frames,
-                   std::vector<std::pair<double, double>>* pauses = nullptr, std::size_t* prefix = nullptr);
+                   std::vector<std::pair<double, double>>* pauses = nullptr, std::size_t* prefix = nullptr,
+                   Gaps* gaps = nullptr);
   bool align_states(Decoders& d, const std::vector<ScriptWord>& words, const std::vector<bool>& sil_before,
                     const std::vector<int16_t>& pcm, Piece& out, std::vector<int>* frame_codebook = nullptr,
-                    const std::vector<TimedWord>* spans = nullptr);
+                    const std::vector<TimedWord>* spans = nullptr, const Gaps* gaps = nullptr);
   bool viterbi(Decoders& d, const std::vector<speech::ChainPhone>& chain, const std::vector<int16_t>& pcm,
                std::vector<int>& start, int& n_frames);
   Piece phones(Decoders& d, const std::vector<int16_t>& pcm, int32* score);
@@ -172,6 +192,7 @@ struct SpeechEngine::Impl {
     bool referenced = false;   // the free phone reference pass ran
     double score_per_frame = 0;
     double unaligned = 0;
+    double found = 1;  // share of the script's words found in the audio
     std::string route;
   };
   TranscriptResult transcript(Decoders& d, std::vector<ScriptWord> words, const std::vector<int16_t>& pcm, bool check,
@@ -181,6 +202,8 @@ struct SpeechEngine::Impl {
   static std::vector<char> loud_frames(const std::vector<int16_t>& pcm);
   template <class Spans>
   static double unaligned_share(const std::vector<int16_t>& pcm, const Spans& spans);
+  void find_unscripted(Decoders& d, const std::vector<int16_t>& pcm, const std::vector<TimedWord>& words,
+                       const Gaps& gaps, TranscriptResult& r);
   static std::pair<double, double> speech_extent(const std::vector<int16_t>& pcm);
   bool fits(const TranscriptResult& tr) const;
 

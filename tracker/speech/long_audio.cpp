@@ -283,6 +283,11 @@ Alignment SpeechEngine::Impl::merge(const AudioClip& clip, const std::vector<Utt
       w.end = std::min(w.end + off, total);
       a.words.push_back(w);
     }
+    for (auto u : pieces[i].unscripted) {
+      u.start += off;
+      u.end = std::min(u.end + off, total);
+      a.unscripted.push_back(u);
+    }
   }
   if (total > t + 1e-9) push_phone({"SIL", t, total});
   return a;

@@ -22,6 +22,47 @@ const char* const kAlignSearch = "persona-align";
 // State alignment: a word's phones are searched within this much of the word grammar's span.
 constexpr double kBandS = 0.3;
 
+// The robust word grammar's priors (log-probabilities per use; the grammar shifts 1e-8 to ~ -180,
+// ~11 frames of a clear acoustic preference). Silence is as free as in the plain grammar. The
+// noises' priors moved nothing measurable between 1e-3 and 1e-1 (a noise's acoustic score decides
+// it). A hesitation the script lacks, or a skipped script word, costs 1e-20 (~ -450): at 1e-3
+// hesitations took coughs and parts of words, at 1e-6 skips took words behind a cough (the
+// spliced-noise test: 70.9% of boundaries within 20 ms of the truth at 1e-6, 81.5% at 1e-20).
+constexpr double kSilenceP = 0.5;
+constexpr double kNoiseP = 1e-3;   // [NOISE] (+NSN+): breaths, clicks, coughs
+constexpr double kSpeechP = 1e-4;  // [SPEECH] (+SPN+): speech the script does not hold
+constexpr double kHesitationP = 1e-20;
+constexpr double kSkipP = 1e-20;
+
+}  // namespace
+
+namespace {
+
+// The robust word grammar: one state per gap (before word k, k = 0..n; n final), each with loops
+// of silence, the model's noise fillers and the hesitations the script lacks; word k leads from
+// state k to k + 1, or is skipped. Returns the final state.
+int robust_grammar(fsg_model_t* fsg, logmath_t* lmath, const std::vector<ScriptWord>& words) {
+  std::vector<std::pair<int, int32>> loops = {{fsg_model_word_add(fsg, "<sil>"), logmath_log(lmath, kSilenceP)},
+                                              {fsg_model_word_add(fsg, "[NOISE]"), logmath_log(lmath, kNoiseP)},
+                                              {fsg_model_word_add(fsg, "[SPEECH]"), logmath_log(lmath, kSpeechP)}};
+  for (std::string_view h : kHesitations) {
+    const bool scripted = std::any_of(words.begin(), words.end(), [&](const ScriptWord& w) { return w.text == h; });
+    if (!scripted) loops.push_back({fsg_model_word_add(fsg, std::string(h).c_str()), logmath_log(lmath, kHesitationP)});
+  }
+  const int32 alt_lp = logmath_log(lmath, 1e-8);  // as in the plain grammar
+  const int32 skip_lp = logmath_log(lmath, kSkipP);
+  const int n = static_cast<int>(words.size());
+  for (int k = 0; k <= n; ++k) {
+    for (auto [wid, lp] : loops) fsg_model_trans_add(fsg, k, k, lp, wid);
+    if (k == n) break;
+    const auto& w = words[static_cast<std::size_t>(k)];
+    fsg_model_trans_add(fsg, k, k + 1, 0, fsg_model_word_add(fsg, w.dict.c_str()));
+    for (const auto& a : w.alts) fsg_model_trans_add(fsg, k, k + 1, alt_lp, fsg_model_word_add(fsg, a.c_str()));
+    fsg_model_null_trans_add(fsg, k, k + 1, skip_lp);
+  }
+  return n;
+}
+
 }  // namespace
 
 // Pronunciation of each script word (cmudict's entries, else flite's), added to the aligning
@@ -148,34 +189,39 @@ bool SpeechEngine::Impl::align_grammar(Decoders& d, const std::vector<ScriptWord
 // ({-1, -1} for none).
 bool SpeechEngine::Impl::align_words(Decoders& d, std::vector<ScriptWord>& words, const std::vector<int16_t>& pcm,
                                      std::vector<bool>& sil_before, std::vector<TimedWord>& spans, int32& score,
-                                     int& frames, std::vector<std::pair<double, double>>* pauses, std::size_t* prefix) {
+                                     int& frames, std::vector<std::pair<double, double>>* pauses, std::size_t* prefix,
+                                     Gaps* gaps) {
   ps_decoder_t* ps = d.grammar ? d.grammar.get() : d.aligner.get();
   logmath_t* lmath = ps_get_logmath(ps);
   fsg_model_t* fsg = fsg_model_init(kAlignSearch, lmath, 1.0f, static_cast<int>(2 * words.size() + 2));
   const int32 half = logmath_log(lmath, 0.5);
   const int sil = fsg_model_word_add(fsg, "<sil>");
-  int state = 0;
-  auto optional_sil = [&](int from) {
-    fsg_model_trans_add(fsg, from, from + 1, half, sil);
-    fsg_model_null_trans_add(fsg, from, from + 1, half);
-    return from + 1;
-  };
-  state = optional_sil(state);
   // A variant other than the first costs 1e-8 (the grammar shifts it to ~ -180, some 11 frames'
   // worth): chosen only on clear evidence. Equal priors let the model swap reduced vowels and
   // DH/TH in function words (PER 1.64% vs 1.46% at 1e-8 on 50 tuning sentences x 4 voices).
   const int32 alt_lp = logmath_log(lmath, 1e-8);
-  for (const auto& w : words) {
-    fsg_model_trans_add(fsg, state, state + 1, 0, fsg_model_word_add(fsg, w.dict.c_str()));
-    for (const auto& a : w.alts) fsg_model_trans_add(fsg, state, state + 1, alt_lp, fsg_model_word_add(fsg, a.c_str()));
-    state = optional_sil(state + 1);
-  }
-  if (prefix) {
-    // The audio may end after any word (a window of a longer file): every word end may finish.
-    for (std::size_t k = 0; k + 1 < words.size(); ++k) {
-      const int end = 2 * static_cast<int>(k) + 2;
-      fsg_model_null_trans_add(fsg, end, state, half);
-      fsg_model_trans_add(fsg, end, state, half, sil);
+  int state = 0;
+  if (gaps) {
+    state = robust_grammar(fsg, lmath, words);
+  } else {
+    auto optional_sil = [&](int from) {
+      fsg_model_trans_add(fsg, from, from + 1, half, sil);
+      fsg_model_null_trans_add(fsg, from, from + 1, half);
+      return from + 1;
+    };
+    state = optional_sil(state);
+    for (const auto& w : words) {
+      fsg_model_trans_add(fsg, state, state + 1, 0, fsg_model_word_add(fsg, w.dict.c_str()));
+      for (const auto& a : w.alts) fsg_model_trans_add(fsg, state, state + 1, alt_lp, fsg_model_word_add(fsg, a.c_str()));
+      state = optional_sil(state + 1);
+    }
+    if (prefix) {
+      // The audio may end after any word (a window of a longer file): every word end may finish.
+      for (std::size_t k = 0; k + 1 < words.size(); ++k) {
+        const int end = 2 * static_cast<int>(k) + 2;
+        fsg_model_null_trans_add(fsg, end, state, half);
+        fsg_model_trans_add(fsg, end, state, half, sil);
+      }
     }
   }
   fsg->start_state = 0;
@@ -192,28 +238,46 @@ bool SpeechEngine::Impl::align_words(Decoders& d, std::vector<ScriptWord>& words
   }
   sil_before.assign(words.size() + 1, false);
   if (pauses) pauses->assign(words.size() + 1, {-1.0, -1.0});
+  if (gaps) gaps->assign(words.size() + 1, {});
   spans.clear();
   std::size_t done = 0;
+  // A script word the path skipped: not in the audio, placed where it would have been.
+  auto skip_to = [&](std::size_t k, double t) {
+    for (; done < k; ++done) {
+      TimedWord w{words[done].text, t, t, 1.0};
+      w.in_audio = false;
+      spans.push_back(w);
+    }
+  };
   for (ps_seg_t* seg = ps_seg_iter(ps); seg; seg = ps_seg_next(seg)) {
     std::string w = ps_seg_word(seg);
     int sf = 0, ef = 0;
     ps_seg_frames(seg, &sf, &ef);
     if (w == "(NULL)" || w == "<s>" || w == "</s>" || ef < sf) continue;
-    if (is_filler(w)) {  // <sil>, [NOISE], ... between words
+    const auto is_word = [&](std::size_t k) {
+      return w == words[k].dict || std::find(words[k].alts.begin(), words[k].alts.end(), w) != words[k].alts.end();
+    };
+    // The next script word the path took (past the words it skipped), if this is one.
+    std::size_t next = done;
+    if (gaps)
+      while (next < words.size() && !is_word(next)) ++next;
+    if (is_filler(w) || (gaps && next == words.size() && is_hesitation(strip_variant(w)))) {
+      // <sil>, [NOISE], ... between words (hesitations the script lacks, with the robust grammar)
       sil_before[done] = true;
       if (pauses) {
         auto& p = (*pauses)[done];
         if (p.first < 0) p.first = sf * kFrame;
         p.second = (ef + 1) * kFrame;
       }
+      if (gaps) (*gaps)[done].push_back({w, sf * kFrame, (ef + 1) * kFrame});
       continue;
     }
-    if (done >= words.size() ||
-        (w != words[done].dict && std::find(words[done].alts.begin(), words[done].alts.end(), w) == words[done].alts.end())) {
+    if (done >= words.size() || next >= words.size()) {
       log::debug("word grammar: '{}' where the script has '{}'", w, done < words.size() ? words[done].dict : "");
       ps_seg_free(seg);
       return false;
     }
+    skip_to(next, sf * kFrame);
     if (w != words[done].dict) {
       char* pron = ps_lookup_word(ps, w.c_str());
       if (!pron) {
@@ -231,6 +295,7 @@ bool SpeechEngine::Impl::align_words(Decoders& d, std::vector<ScriptWord>& words
     *prefix = done;
     return done > 0;
   }
+  if (gaps) skip_to(words.size(), frames * kFrame);
   return done == words.size();  // fewer: the grammar did not fit
 }
 
@@ -241,12 +306,15 @@ bool SpeechEngine::Impl::align_words(Decoders& d, std::vector<ScriptWord>& words
 // `frame_codebook`: also each frame's base phone (the PTM codebook its state scores from), -1 in silence.
 bool SpeechEngine::Impl::align_states(Decoders& d, const std::vector<ScriptWord>& words,
                                       const std::vector<bool>& sil_before, const std::vector<int16_t>& pcm, Piece& out,
-                                      std::vector<int>* frame_codebook, const std::vector<TimedWord>* spans) {
+                                      std::vector<int>* frame_codebook, const std::vector<TimedWord>* spans,
+                                      const Gaps* gaps) {
   auto* dl = reinterpret_cast<in::ps_decoder_t_layout*>(d.aligner.get());
   struct Item {
-    int word;         // word index, or -1 for a silence
+    int word;         // word index, or -1 for a silence or what the grammar put in a gap
     std::size_t n;    // phones
     std::size_t gap;  // a silence's place: before word `gap`
+    const GapToken* token = nullptr;  // with `gaps`: the gap's silence, noise or hesitation
+    std::vector<std::string> phones;  // a hesitation's (its chain; none come out)
   };
   std::vector<Item> seq;
   in::ps_alignment_s* al = in::ps_alignment_init(dl->d2p);
@@ -255,13 +323,36 @@ bool SpeechEngine::Impl::align_states(Decoders& d, const std::vector<ScriptWord>
     int32_t wid = in::dict_wordid(dl->dict, dict.c_str());
     if (wid < 0) return false;
     in::ps_alignment_add_word(al, wid, 0);
-    seq.push_back(item);
+    seq.push_back(std::move(item));
     return true;
   };
+  const bool with_gaps = gaps && spans && gaps->size() == words.size() + 1 && spans->size() == words.size();
   bool ok = true;
   for (std::size_t k = 0; k <= words.size() && ok; ++k) {
-    if (sil_before[k]) ok = add("<sil>", {-1, 1, k});
-    if (k < words.size() && ok) ok = add(words[k].dict, {static_cast<int>(k), words[k].phones.size(), k});
+    if (with_gaps) {
+      // The gap's silences, noises and hesitations as the word grammar found them; a skipped word
+      // has no phones.
+      for (const GapToken& t : (*gaps)[k]) {
+        if (!ok) break;
+        Item it{-1, 1, k, &t, {}};
+        if (!is_filler(t.dict)) {
+          char* pron = ps_lookup_word(d.aligner.get(), t.dict.c_str());
+          if (!pron) {
+            ok = false;
+            break;
+          }
+          it.phones = split_ws(pron);
+          it.n = it.phones.size();
+          std::free(pron);
+        }
+        ok = add(t.dict, std::move(it));
+      }
+      if (k < words.size() && ok && (*spans)[k].in_audio)
+        ok = add(words[k].dict, {static_cast<int>(k), words[k].phones.size(), k, nullptr, {}});
+      continue;
+    }
+    if (sil_before[k]) ok = add("<sil>", {-1, 1, k, nullptr, {}});
+    if (k < words.size() && ok) ok = add(words[k].dict, {static_cast<int>(k), words[k].phones.size(), k, nullptr, {}});
   }
   std::size_t want = 0;
   for (auto& s : seq) want += s.n;
@@ -302,6 +393,9 @@ bool SpeechEngine::Impl::align_states(Decoders& d, const std::vector<ScriptWord>
       if (it.word >= 0) {
         b = frame((*spans)[static_cast<std::size_t>(it.word)].start);
         e = frame((*spans)[static_cast<std::size_t>(it.word)].end);
+      } else if (it.token) {
+        b = frame(it.token->start);
+        e = frame(it.token->end);
       } else {
         // The silence before word k: from the end of word k - 1 to the start of word k.
         const std::size_t k = it.gap;
@@ -326,21 +420,31 @@ bool SpeechEngine::Impl::align_states(Decoders& d, const std::vector<ScriptWord>
   // Phones and words back from the chain's phone starts (they tile the utterance).
   out.phones.clear();
   out.words.clear();
+  out.unscripted.clear();
   if (frame_codebook) frame_codebook->assign(static_cast<std::size_t>(n_frames), -1);
+  std::vector<std::optional<TimedWord>> timed(words.size());
   std::size_t i = 0;
   for (std::size_t item = 0; item < seq.size(); ++item) {
     const std::size_t first = i;
-    for (std::size_t j = 0; j < seq[item].n; ++j, ++i) {
+    const Item& it = seq[item];
+    for (std::size_t j = 0; j < it.n; ++j, ++i) {
       const int b = start[i], e = i + 1 < start.size() ? start[i + 1] : n_frames;
-      if (seq[item].word < 0) continue;
-      out.phones.push_back({words[static_cast<std::size_t>(seq[item].word)].phones[j], b * kFrame, e * kFrame});
+      // Silences, noises and hesitations are left out: they become SIL, where the face rests.
+      if (it.word < 0) continue;
+      out.phones.push_back({words[static_cast<std::size_t>(it.word)].phones[j], b * kFrame, e * kFrame});
       if (frame_codebook)
         for (int f = b; f < e; ++f) (*frame_codebook)[static_cast<std::size_t>(f)] = cipid[i];
     }
-    if (seq[item].word >= 0) {
-      const int e = i < start.size() ? start[i] : n_frames;
-      out.words.push_back({words[static_cast<std::size_t>(seq[item].word)].text, start[first] * kFrame, e * kFrame, 1.0});
-    }
+    const int e = i < start.size() ? start[i] : n_frames;
+    if (it.word >= 0)
+      timed[static_cast<std::size_t>(it.word)] =
+          TimedWord{words[static_cast<std::size_t>(it.word)].text, start[first] * kFrame, e * kFrame, 1.0};
+    else if (!it.phones.empty())  // a hesitation the script lacks: outside the script
+      out.unscripted.push_back({start[first] * kFrame, e * kFrame, strip_variant(it.token->dict)});
+  }
+  for (std::size_t k = 0; k < words.size(); ++k) {
+    if (timed[k]) out.words.push_back(*timed[k]);
+    else if (spans && k < spans->size()) out.words.push_back((*spans)[k]);  // skipped: as the grammar placed it
   }
   return true;
 }
@@ -412,12 +516,21 @@ SpeechEngine::Impl::TranscriptResult SpeechEngine::Impl::transcript(Decoders& d,
   bool ok = false;
   Stopwatch clock;
   double words_ms = 0, reference_ms = 0;
+  // `check`: the robust grammar (noises, hesitations, skippable words), whose gaps are then
+  // searched for speech outside the script.
+  Gaps gaps;
+  const bool robust = check && d.internal_ok;
+  if (robust) {
+    for (std::string_view h : kHesitations)
+      if (auto p = cmudict->find(std::string(h))) ensure_word(d, std::string(h), std::string(*p));
+  }
   if (d.internal_ok) {
     std::vector<TimedWord> spans;
-    ok = align_words(d, words, pcm, sil_before, spans, gscore, frames);
+    ok = align_words(d, words, pcm, sil_before, spans, gscore, frames, nullptr, nullptr, robust ? &gaps : nullptr);
     if (ok) {
       r.piece.words = spans;
-      r.unaligned = unaligned_share(pcm, spans);
+      if (robust) find_unscripted(d, pcm, spans, gaps, r);
+      else r.unaligned = unaligned_share(pcm, spans);
     }
   } else {
     ok = align_grammar(d, words, pcm, r.piece, sil_before, gscore, frames);
@@ -440,7 +553,11 @@ SpeechEngine::Impl::TranscriptResult SpeechEngine::Impl::transcript(Decoders& d,
   r.aligned = true;
   if (d.internal_ok) {
     Piece sp;
-    if (align_states(d, words, sil_before, pcm, sp, frame_codebook, &r.piece.words)) {
+    if (align_states(d, words, sil_before, pcm, sp, frame_codebook, &r.piece.words, robust ? &gaps : nullptr)) {
+      // Hesitations from the state alignment, speech heard in the gaps from find_unscripted.
+      sp.unscripted.insert(sp.unscripted.end(), r.piece.unscripted.begin(), r.piece.unscripted.end());
+      std::sort(sp.unscripted.begin(), sp.unscripted.end(),
+                [](const UnscriptedSpeech& a, const UnscriptedSpeech& b) { return a.start < b.start; });
       r.piece = std::move(sp);
       r.route = "state-alignment";
     } else {

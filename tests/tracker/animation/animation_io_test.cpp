@@ -107,3 +107,37 @@ TEST(AnimationIo, ReadsTheAlignmentJsonOfPersonaAlign) {
   EXPECT_FALSE(parse_alignment_json("[").ok());
   EXPECT_EQ(read_alignment_json("/nonexistent.json").error().code, ErrorCode::not_found);
 }
+
+TEST(AnimationIo, KnownScriptFieldsRoundTripAndOldFilesStillRead) {
+  Alignment a;
+  a.phones = {{"SIL", 0, 0.1}, {"HH", 0.1, 0.2}, {"AY", 0.2, 0.4}, {"SIL", 0.4, 1.2}};
+  a.words = {{"hi", 0.1, 0.4, 1.0}, {"there", 0.4, 0.4, 1.0}};
+  a.words[1].in_audio = false;
+  a.unscripted = {{0.6, 1.1, "um well"}};
+  a.script_matched = true;
+  const nlohmann::json j = alignment_to_json(a);
+  EXPECT_EQ(j["script_matched"], true);
+  EXPECT_EQ(j["words"][1]["in_audio"], false);
+  auto b = parse_alignment_json(j.dump());
+  ASSERT_TRUE(b.ok()) << b.error().describe();
+  ASSERT_EQ(b->words.size(), 2u);
+  EXPECT_TRUE(b->words[0].in_audio);
+  EXPECT_FALSE(b->words[1].in_audio);
+  ASSERT_EQ(b->unscripted.size(), 1u);
+  EXPECT_DOUBLE_EQ(b->unscripted[0].start, 0.6);
+  EXPECT_DOUBLE_EQ(b->unscripted[0].end, 1.1);
+  EXPECT_EQ(b->unscripted[0].heard, "um well");
+  EXPECT_EQ(b->script_matched, std::optional<bool>(true));
+  a.script_matched = false;
+  EXPECT_EQ(parse_alignment_json(alignment_to_json(a).dump())->script_matched, std::optional<bool>(false));
+  // A file from before these fields: every word in the audio, nothing else known.
+  auto old = parse_alignment_json(R"({"words": [{"word": "hi", "start": 0.1, "end": 0.4, "confidence": 1}],
+    "phones": [{"phone": "HH", "start": 0.1, "end": 0.2}]})");
+  ASSERT_TRUE(old.ok());
+  EXPECT_TRUE(old->words[0].in_audio);
+  EXPECT_TRUE(old->unscripted.empty());
+  EXPECT_FALSE(old->script_matched.has_value());
+  // Other modes write none of them.
+  EXPECT_FALSE(alignment_to_json(Alignment{}).contains("script_matched"));
+  EXPECT_FALSE(parse_alignment_json(R"({"phones": [], "unscripted": [{"start": 1}]})").ok());
+}

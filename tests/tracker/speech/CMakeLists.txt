@@ -1,5 +1,5 @@
 add_library(persona_flite_speech STATIC flite_speech.cpp)
-target_link_libraries(persona_flite_speech PUBLIC persona::audio persona::synth)
+target_link_libraries(persona_flite_speech PUBLIC persona::audio persona::synth persona::speech)
 persona_target_defaults(persona_flite_speech)
 
 persona_add_test(speech_test SOURCES speech_test.cpp LIBS persona::speech persona_flite_speech LABELS cpu)
@@ -10,6 +10,7 @@ if(TARGET speech_dev_test)  # not configured in the sanitizer-only build
 endif()
 # A ratio to stock PocketSphinx decoding of the same clip, in the same process: a gross slowdown fails.
 persona_add_test(speech_speed_test SOURCES speed_test.cpp LIBS persona::speech persona_flite_speech persona_pocketsphinx LABELS cpu)
+persona_add_test(speech_robust_script_test SOURCES robust_script_test.cpp LIBS persona::speech persona::synth persona_flite_speech LABELS cpu)
 persona_add_test(speech_long_script_test SOURCES long_script_test.cpp LIBS persona::speech persona::synth LABELS cpu)
 persona_add_test(speech_speaker_test SOURCES speaker_test.cpp LIBS persona::speech persona::synth LABELS cpu)
 persona_add_test(speech_mllr_test SOURCES mllr_test.cpp LIBS persona::speech LABELS cpu SANITIZE)

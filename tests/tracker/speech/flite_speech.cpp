@@ -1,6 +1,9 @@
 #include "flite_speech.h"
 
+#include <cstdlib>
 #include <stdexcept>
+
+#include "persona/core/log.h"
 
 #include "persona/tracker/phone_scoring.h"
 #include "persona/tracker/synth.h"
@@ -23,6 +26,16 @@ AudioClip to_clip(const FliteSpeech& s) {
 BoundaryScore score_boundaries(const std::vector<TimedPhone>& ref, const std::vector<TimedPhone>& hyp, double tol) {
   const scoring::PhoneScore s = scoring::score_phones(ref, hyp, tol);
   return BoundaryScore{s.boundaries, s.boundaries_within, s.mean_abs_error(), s.mean_signed_error(), s.ref_phones, s.errors};
+}
+
+SpeechEngine& default_engine() {
+  static SpeechEngine e = [] {
+    if (std::getenv("PERSONA_TEST_DEBUG")) set_log_level(LogLevel::debug);
+    auto r = SpeechEngine::create();
+    if (!r) throw Exception(r.error());
+    return std::move(r.value());
+  }();
+  return e;
 }
 
 }  // namespace persona::test

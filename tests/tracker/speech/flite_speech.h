@@ -6,6 +6,7 @@
 
 #include "persona/tracker/audio.h"
 #include "persona/tracker/phones.h"
+#include "persona/tracker/speech.h"
 
 namespace persona::test {
 
@@ -32,5 +33,9 @@ struct BoundaryScore {
   double per() const { return ref_phones ? double(errors) / double(ref_phones) : 1.0; }
 };
 BoundaryScore score_boundaries(const std::vector<TimedPhone>& ref, const std::vector<TimedPhone>& hyp, double tol);
+
+// One engine with the default configuration for a test program (debug logging with
+// $PERSONA_TEST_DEBUG).
+SpeechEngine& default_engine();
 
 }  // namespace persona::test

@@ -27,15 +27,7 @@ const char* const kSentences[] = {
     "A large size in stockings is hard to sell.",
 };
 
-SpeechEngine& engine() {
-  static SpeechEngine e = [] {
-    if (std::getenv("PERSONA_TEST_DEBUG")) set_log_level(LogLevel::debug);
-    auto r = SpeechEngine::create();
-    if (!r) throw Exception(r.error());
-    return std::move(r.value());
-  }();
-  return e;
-}
+SpeechEngine& engine() { return test::default_engine(); }
 
 std::string joined_words(const Alignment& a) {
   std::string s;

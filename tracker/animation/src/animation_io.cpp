@@ -59,9 +59,23 @@ Result<Alignment> parse_alignment_json(std::string_view text, std::string_view s
         return bad("every word needs \"word\", \"start\" and \"end\"", source);
       tw.word = w["word"].get<std::string>();
       if (w.contains("confidence") && w["confidence"].is_number()) tw.confidence = w["confidence"].get<double>();
+      if (w.contains("in_audio") && w["in_audio"].is_boolean()) tw.in_audio = w["in_audio"].get<bool>();
       a.words.push_back(std::move(tw));
     }
   }
+  // Known-script results (absent from older files and from the other modes).
+  if (doc.contains("unscripted")) {
+    if (!doc["unscripted"].is_array()) return bad("\"unscripted\" must be an array", source);
+    for (const auto& u : doc["unscripted"]) {
+      UnscriptedSpeech us;
+      if (!u.is_object() || !number(u, "start", us.start) || !number(u, "end", us.end))
+        return bad("every unscripted stretch needs \"start\" and \"end\"", source);
+      if (u.contains("heard") && u["heard"].is_string()) us.heard = u["heard"].get<std::string>();
+      a.unscripted.push_back(std::move(us));
+    }
+  }
+  if (doc.contains("script_matched") && doc["script_matched"].is_boolean())
+    a.script_matched = doc["script_matched"].get<bool>();
   for (const auto& p : doc["phones"]) {
     TimedPhone tp;
     if (!p.is_object() || !p.contains("phone") || !p["phone"].is_string() || !number(p, "start", tp.start) ||
@@ -84,8 +98,17 @@ nlohmann::json alignment_to_json(const Alignment& a) {
   nlohmann::json j;
   j["words"] = nlohmann::json::array();
   for (const auto& w : a.words)
-    j["words"].push_back(
-        {{"word", w.word}, {"start", round_ms(w.start)}, {"end", round_ms(w.end)}, {"confidence", w.confidence}});
+    j["words"].push_back({{"word", w.word},
+                          {"start", round_ms(w.start)},
+                          {"end", round_ms(w.end)},
+                          {"confidence", w.confidence},
+                          {"in_audio", w.in_audio}});
+  if (a.script_matched) {
+    j["script_matched"] = *a.script_matched;
+    j["unscripted"] = nlohmann::json::array();
+    for (const auto& u : a.unscripted)
+      j["unscripted"].push_back({{"start", round_ms(u.start)}, {"end", round_ms(u.end)}, {"heard", u.heard}});
+  }
   j["phones"] = nlohmann::json::array();
   for (const auto& p : a.phones)
     j["phones"].push_back({{"phone", p.phone}, {"start", round_ms(p.start)}, {"end", round_ms(p.end)}});

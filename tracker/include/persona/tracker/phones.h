@@ -35,6 +35,17 @@ struct TimedWord {
   double start = 0.0;  // seconds, on the input's clock
   double end = 0.0;
   double confidence = 1.0;  // posterior in [0, 1]; 1 for a known transcript
+  // Known-script mode: whether the word was found in the audio. A script word the speaker skipped
+  // (or changed) is false, with start == end where it would have been.
+  bool in_audio = true;
+};
+
+// Known-script mode: speech the script does not hold (an added or changed word, a hesitation),
+// with the words recognition heard over it.
+struct UnscriptedSpeech {
+  double start = 0.0;  // seconds
+  double end = 0.0;
+  std::string heard;  // words, space separated
 };
 
 struct TimedPhone {
@@ -46,6 +57,10 @@ struct TimedPhone {
 struct Alignment {
   std::vector<TimedWord> words;
   std::vector<TimedPhone> phones;  // contiguous, covering the audio
+  // Known-script mode only (else empty / unset): speech outside the script, and whether the script
+  // was aligned at all (false: it did not match and the result is recognition's).
+  std::vector<UnscriptedSpeech> unscripted;
+  std::optional<bool> script_matched;
 };
 
 }  // namespace persona

@@ -67,8 +67,11 @@ struct SpeechConfig {
   // below this per frame: free phone decoding was never seen above -13.8 per frame, so a script
   // scoring better cannot be 15 worse; wrong scripts score below -36 (docs/speech.md).
   double reference_below_per_frame = -25.0;
-  // ... or whose phones leave more than this share of the loud (speech) frames as silence.
+  // ... or whose phones leave more than this share of the loud (speech) frames as silence (or as
+  // speech outside the script: breaths and noises do not count).
   double max_unaligned_speech = 0.35;
+  // ... or of whose words fewer than this share were found in the audio (the rest skipped).
+  double min_words_found = 0.5;
 };
 
 // What align_transcript did and found.
@@ -80,6 +83,7 @@ struct AlignReport {
   bool reference_scored = false;   // free phone decoding ran (only for scores below reference_below_per_frame)
   double score_gap_per_frame = 0;  // alignment vs free phone decoding, per frame (>= 0 is worse); 0 unless scored
   double unaligned_speech = 0;     // share of loud frames the script's phones leave as silence
+  double words_found = 1;          // share of the script's words found in the audio
   std::vector<std::string> lts_words;  // words pronounced by letter-to-sound rules
   std::vector<std::string> warnings;   // everything also logged as a warning
 };

@@ -1,0 +1,142 @@
+// persona_align_eval: known-script mode on a folder of real speech (<dir>/transcripts.tsv
+// "id<TAB>text", <dir>/wav16k/<id>.wav), one decoding thread. Per file: whether the script fell back
+// to recognition, the share of its words found, speech outside it, CPU time as a multiple of real
+// time, and (speech-dev's four reference files) word boundaries within 20 and 50 ms. Then every file
+// against the scripts of other files (--wrong K: the files K, 2K, ... further on in the list):
+// the share reported as not matching.
+//
+//   persona_align_eval DIR [--wrong K] [--offsets N]
+#include <cstdio>
+#include <ctime>
+#include <fstream>
+#include <iostream>
+#include <map>
+
+#include "persona/core/log.h"
+#include "persona/tracker/audio.h"
+#include "persona/tracker/speech.h"
+#include "reference_alignments.h"
+
+using namespace persona;
+namespace fs = std::filesystem;
+
+namespace {
+
+// What the known-script report says, where the library has it (builds before per-word reporting
+// lack these fields; the same tool measures both).
+template <class A>
+std::size_t words_not_found(const A& a) {
+  if constexpr (requires { a.words.front().in_audio; }) {
+    std::size_t n = 0;
+    for (const auto& w : a.words) n += w.in_audio ? 0 : 1;
+    return n;
+  } else {
+    return 0;
+  }
+}
+template <class A>
+std::size_t unscripted(const A& a) {
+  if constexpr (requires { a.unscripted.size(); }) return a.unscripted.size();
+  else return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 2) {
+    std::cerr << "usage: persona_align_eval DIR [--wrong K] [--offsets N]\n";
+    return 2;
+  }
+  set_log_level(LogLevel::error);
+  const fs::path dir = argv[1];
+  std::size_t wrong_step = 0, offsets = 1;
+  for (int i = 2; i + 1 < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--wrong") wrong_step = std::stoul(argv[++i]);
+    else if (a == "--offsets") offsets = std::stoul(argv[++i]);
+  }
+  std::vector<std::pair<std::string, std::string>> files;
+  {
+    std::ifstream in(dir / "transcripts.tsv");
+    std::string line;
+    while (std::getline(in, line)) {
+      const auto tab = line.find('\t');
+      if (tab == std::string::npos || line.compare(0, 3, "id\t") == 0) continue;
+      if (fs::exists(dir / "wav16k" / (line.substr(0, tab) + ".wav"))) files.emplace_back(line.substr(0, tab), line.substr(tab + 1));
+    }
+  }
+  std::map<std::string, std::vector<reference::RefWord>> refs;
+  if (fs::exists(dir / "alignments"))
+    for (auto& [id, r] : reference::speech_dev_references(dir)) refs[id] = std::move(r);
+  SpeechConfig cfg;
+  cfg.threads = 1;
+  auto engine = SpeechEngine::create(cfg);
+  if (!engine) {
+    std::cerr << engine.error().describe() << "\n";
+    return 1;
+  }
+  if (auto ready = engine->prepare_recognition(); !ready) {
+    std::cerr << ready.error().describe() << "\n";
+    return 1;
+  }
+  std::vector<AudioClip> clips;
+  for (const auto& f : files) {
+    auto c = load_audio(dir / "wav16k" / (f.first + ".wav"));
+    if (!c) {
+      std::cerr << c.error().describe() << "\n";
+      return 1;
+    }
+    clips.push_back(std::move(c.value()));
+  }
+  std::size_t fallbacks = 0, w20 = 0, w50 = 0, wt = 0;
+  double audio = 0, cpu = 0;
+  std::printf("| file | s | fallback | words not found | unscripted | within 20 ms | within 50 ms | x real time |\n");
+  std::printf("|---|---|---|---|---|---|---|---|\n");
+  for (std::size_t i = 0; i < files.size(); ++i) {
+    AlignReport rep;
+    const std::clock_t c0 = std::clock();
+    auto a = engine->align_transcript(clips[i], files[i].second, &rep);
+    const double sec = double(std::clock() - c0) / CLOCKS_PER_SEC;
+    if (!a) {
+      std::printf("| %s | error: %s |\n", files[i].first.c_str(), a.error().describe().c_str());
+      continue;
+    }
+    audio += clips[i].duration();
+    cpu += sec;
+    fallbacks += rep.used_recognition ? 1 : 0;
+    std::string b20 = "", b50 = "";
+    if (auto r = refs.find(files[i].first); r != refs.end()) {
+      auto [x20, t] = reference::word_agreement(r->second, *a, 0.020);
+      auto [x50, t2] = reference::word_agreement(r->second, *a, 0.050);
+      w20 += x20;
+      w50 += x50;
+      wt += t;
+      b20 = std::to_string(x20) + "/" + std::to_string(t);
+      b50 = std::to_string(x50) + "/" + std::to_string(t2);
+    }
+    std::printf("| %s | %.1f | %s | %zu/%zu | %zu | %s | %s | %.3f |\n", files[i].first.c_str(), clips[i].duration(),
+                rep.used_recognition ? "**yes**" : "no", words_not_found(*a), a->words.size(), unscripted(*a),
+                b20.c_str(), b50.c_str(), sec / clips[i].duration());
+  }
+  std::printf("\nmatching scripts: %zu of %zu fell back; word boundaries %zu/%zu (%.1f%%) within 20 ms, %zu (%.1f%%) "
+              "within 50 ms; %.4f x real time (CPU, %.1f s of audio)\n",
+              fallbacks, files.size(), w20, wt, wt ? 100.0 * w20 / wt : 0.0, w50, wt ? 100.0 * w50 / wt : 0.0,
+              audio > 0 ? cpu / audio : 0.0, audio);
+  if (wrong_step == 0) return 0;
+  std::size_t caught = 0, trials = 0;
+  for (std::size_t i = 0; i < files.size(); ++i) {
+    for (std::size_t o = 1; o <= offsets; ++o) {
+      const std::size_t j = (i + o * wrong_step) % files.size();
+      if (j == i || files[j].second == files[i].second) continue;
+      AlignReport rep;
+      auto a = engine->align_transcript(clips[i], files[j].second, &rep);
+      if (!a) continue;
+      ++trials;
+      if (rep.script_mismatch) ++caught;
+      else std::printf("not caught: audio %s with the script of %s\n", files[i].first.c_str(), files[j].first.c_str());
+    }
+  }
+  std::printf("wrong scripts: %zu of %zu (%.1f%%) reported as not matching\n", caught, trials,
+              trials ? 100.0 * caught / trials : 0.0);
+  return 0;
+}
