@@ -519,7 +519,7 @@ SpeechEngine::Impl::TranscriptResult SpeechEngine::Impl::transcript(Decoders& d,
   // `check`: the robust grammar (noises, hesitations, skippable words), whose gaps are then
   // searched for speech outside the script.
   Gaps gaps;
-  const bool robust = check && d.internal_ok;
+  bool robust = check && d.internal_ok;
   if (robust) {
     for (std::string_view h : kHesitations)
       if (auto p = cmudict->find(std::string(h))) ensure_word(d, std::string(h), std::string(*p));
@@ -527,6 +527,12 @@ SpeechEngine::Impl::TranscriptResult SpeechEngine::Impl::transcript(Decoders& d,
   if (d.internal_ok) {
     std::vector<TimedWord> spans;
     ok = align_words(d, words, pcm, sil_before, spans, gscore, frames, nullptr, nullptr, robust ? &gaps : nullptr);
+    if (!ok && robust) {
+      // The larger grammar's beam lost every path (mfa_reallylong in speech-dev): the plain one.
+      log::debug("robust word grammar: no path; the plain grammar instead");
+      robust = false;
+      ok = align_words(d, words, pcm, sil_before, spans, gscore, frames);
+    }
     if (ok) {
       r.piece.words = spans;
       if (robust) find_unscripted(d, pcm, spans, gaps, r);

@@ -7,6 +7,7 @@
 //
 //   persona_align_eval DIR [--wrong K] [--offsets N]
 #include <cstdio>
+#include <cstdlib>
 #include <ctime>
 #include <fstream>
 #include <iostream>
@@ -47,7 +48,7 @@ int main(int argc, char** argv) {
     std::cerr << "usage: persona_align_eval DIR [--wrong K] [--offsets N]\n";
     return 2;
   }
-  set_log_level(LogLevel::error);
+  set_log_level(std::getenv("PERSONA_TEST_DEBUG") ? LogLevel::debug : LogLevel::error);  // debug: why a file fell back
   const fs::path dir = argv[1];
   std::size_t wrong_step = 0, offsets = 1;
   for (int i = 2; i + 1 < argc; ++i) {
@@ -89,6 +90,7 @@ int main(int argc, char** argv) {
     clips.push_back(std::move(c.value()));
   }
   std::size_t fallbacks = 0, w20 = 0, w50 = 0, wt = 0;
+  std::string notes;
   double audio = 0, cpu = 0;
   std::printf("| file | s | fallback | words not found | unscripted | within 20 ms | within 50 ms | x real time |\n");
   std::printf("|---|---|---|---|---|---|---|---|\n");
@@ -104,6 +106,7 @@ int main(int argc, char** argv) {
     audio += clips[i].duration();
     cpu += sec;
     fallbacks += rep.used_recognition ? 1 : 0;
+    if (rep.used_recognition && !rep.warnings.empty()) notes += files[i].first + ": " + rep.warnings.front() + "\n";
     std::string b20 = "", b50 = "";
     if (auto r = refs.find(files[i].first); r != refs.end()) {
       auto [x20, t] = reference::word_agreement(r->second, *a, 0.020);
@@ -118,7 +121,8 @@ int main(int argc, char** argv) {
                 rep.used_recognition ? "**yes**" : "no", words_not_found(*a), a->words.size(), unscripted(*a),
                 b20.c_str(), b50.c_str(), sec / clips[i].duration());
   }
-  std::printf("\nmatching scripts: %zu of %zu fell back; word boundaries %zu/%zu (%.1f%%) within 20 ms, %zu (%.1f%%) "
+  std::printf("\n%s", notes.c_str());
+  std::printf("matching scripts: %zu of %zu fell back; word boundaries %zu/%zu (%.1f%%) within 20 ms, %zu (%.1f%%) "
               "within 50 ms; %.4f x real time (CPU, %.1f s of audio)\n",
               fallbacks, files.size(), w20, wt, wt ? 100.0 * w20 / wt : 0.0, w50, wt ? 100.0 * w50 / wt : 0.0,
               audio > 0 ? cpu / audio : 0.0, audio);
