@@ -34,10 +34,6 @@ constexpr double kSpeechP = 1e-4;  // [SPEECH] (+SPN+): speech the script does n
 constexpr double kHesitationP = 1e-20;
 constexpr double kSkipP = 1e-20;
 
-}  // namespace
-
-namespace {
-
 // The robust word grammar: one state per gap (before word k, k = 0..n; n final), each with loops
 // of silence, the model's noise fillers and the hesitations the script lacks; word k leads from
 // state k to k + 1, or is skipped. Returns the final state.
