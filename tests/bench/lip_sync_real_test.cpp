@@ -2,7 +2,7 @@
 // (skipped when absent). The avatar's inner-lip opening from each clip's audio and script must follow
 // the real one (dlib's) better than the audio's loudness does, as issue 11 asks: mean Pearson r at
 // lag 0 of at least 0.55, and at least 0.1 above the loudness baseline's (docs/lip_sync.md: measured
-// 0.579 against 0.403).
+// 0.580 against 0.403).
 #include <gtest/gtest.h>
 
 #include <cstdio>
