@@ -310,7 +310,7 @@ bool SpeechEngine::Impl::align_states(Decoders& d, const std::vector<ScriptWord>
     std::size_t n;    // phones
     std::size_t gap;  // a silence's place: before word `gap`
     const GapToken* token = nullptr;  // with `gaps`: the gap's silence, noise or hesitation
-    std::vector<std::string> phones;  // a hesitation's (its chain; none come out)
+    bool hesitation() const { return token && !is_filler(token->dict); }
   };
   std::vector<Item> seq;
   in::ps_alignment_s* al = in::ps_alignment_init(dl->d2p);
@@ -319,7 +319,7 @@ bool SpeechEngine::Impl::align_states(Decoders& d, const std::vector<ScriptWord>
     int32_t wid = in::dict_wordid(dl->dict, dict.c_str());
     if (wid < 0) return false;
     in::ps_alignment_add_word(al, wid, 0);
-    seq.push_back(std::move(item));
+    seq.push_back(item);
     return true;
   };
   const bool with_gaps = gaps && spans && gaps->size() == words.size() + 1 && spans->size() == words.size();
@@ -330,25 +330,24 @@ bool SpeechEngine::Impl::align_states(Decoders& d, const std::vector<ScriptWord>
       // has no phones.
       for (const GapToken& t : (*gaps)[k]) {
         if (!ok) break;
-        Item it{-1, 1, k, &t, {}};
-        if (!is_filler(t.dict)) {
+        Item it{-1, 1, k, &t};
+        if (it.hesitation()) {  // its chain has its phones (none come out)
           char* pron = ps_lookup_word(d.aligner.get(), t.dict.c_str());
           if (!pron) {
             ok = false;
             break;
           }
-          it.phones = split_ws(pron);
-          it.n = it.phones.size();
+          it.n = split_ws(pron).size();
           std::free(pron);
         }
-        ok = add(t.dict, std::move(it));
+        ok = add(t.dict, it);
       }
       if (k < words.size() && ok && (*spans)[k].in_audio)
-        ok = add(words[k].dict, {static_cast<int>(k), words[k].phones.size(), k, nullptr, {}});
+        ok = add(words[k].dict, {static_cast<int>(k), words[k].phones.size(), k});
       continue;
     }
-    if (sil_before[k]) ok = add("<sil>", {-1, 1, k, nullptr, {}});
-    if (k < words.size() && ok) ok = add(words[k].dict, {static_cast<int>(k), words[k].phones.size(), k, nullptr, {}});
+    if (sil_before[k]) ok = add("<sil>", {-1, 1, k});
+    if (k < words.size() && ok) ok = add(words[k].dict, {static_cast<int>(k), words[k].phones.size(), k});
   }
   std::size_t want = 0;
   for (auto& s : seq) want += s.n;
@@ -435,7 +434,7 @@ bool SpeechEngine::Impl::align_states(Decoders& d, const std::vector<ScriptWord>
     if (it.word >= 0)
       timed[static_cast<std::size_t>(it.word)] =
           TimedWord{words[static_cast<std::size_t>(it.word)].text, start[first] * kFrame, e * kFrame, 1.0};
-    else if (!it.phones.empty())  // a hesitation the script lacks: outside the script
+    else if (it.hesitation())  // a hesitation the script lacks: outside the script
       out.unscripted.push_back({start[first] * kFrame, e * kFrame, strip_variant(it.token->dict)});
   }
   for (std::size_t k = 0; k < words.size(); ++k) {
