@@ -9,7 +9,8 @@ set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 
 option(PERSONA_WERROR "Treat compiler warnings as errors" OFF)
 option(PERSONA_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
-option(PERSONA_SANITIZE_ONLY "Configure only the libraries and the tests labelled 'sanitize'" OFF)
+option(PERSONA_TSAN "Build with ThreadSanitizer" OFF)
+option(PERSONA_SANITIZE_ONLY "Configure only the libraries and the tests labelled 'sanitize' (or 'tsan' with PERSONA_TSAN)" OFF)
 option(PERSONA_BUILD_TESTS "Build the tests" ON)
 
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
@@ -17,12 +18,14 @@ include(PersonaDefaults)
 include(PersonaDependencies)
 include(PersonaShaders)
 
-# Data flows one way: input -> tracker -> face state (core) -> retarget -> engine -> image.
+# Data flows one way: input -> tracker -> face state (core) -> retarget -> engine -> image;
+# runtime/ joins the tracker and the engine for a host (a worker thread, the C API).
 add_subdirectory(core)
 add_subdirectory(shaders)
 add_subdirectory(engine)
 add_subdirectory(tracker)
 add_subdirectory(assets)
+add_subdirectory(runtime)
 if(NOT PERSONA_SANITIZE_ONLY)
   add_subdirectory(samples)
   add_subdirectory(bench)

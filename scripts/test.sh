@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Installs what is missing, builds with warnings as errors, runs every test; then builds the
-# loader tests under AddressSanitizer + UndefinedBehaviorSanitizer and runs them. Ends by saying how
+# loader tests under AddressSanitizer + UndefinedBehaviorSanitizer and the runtime's thread tests under
+# ThreadSanitizer, and runs them. Ends by saying how
 # many tests were skipped and why (only a missing ../shared/data may skip; a missing package fails).
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -32,9 +33,19 @@ cmake --build "$root/build-sanitize" --parallel "$jobs" --target persona_sanitiz
 ctest --test-dir "$root/build-sanitize" --output-on-failure --parallel "$jobs" -L sanitize --timeout 900 || status=$?
 sanitize_skips="$(skipped_tests "$root/build-sanitize")"
 
+echo "persona: ThreadSanitizer build of the tests labelled 'tsan' (the runtime's threads)"
+cmake -S "$root" -B "$root/build-tsan" -G Ninja -DCMAKE_BUILD_TYPE=Debug \
+  -DPERSONA_WERROR=ON -DPERSONA_TSAN=ON -DPERSONA_SANITIZE_ONLY=ON
+cmake --build "$root/build-tsan" --parallel "$jobs" --target persona_tsan_tests persona_reference_head_assets
+TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1" \
+  ctest --test-dir "$root/build-tsan" --output-on-failure --parallel "$jobs" -L tsan --timeout 900 || status=$?
+tsan_skips="$(skipped_tests "$root/build-tsan")"
+
 count() { if [[ -z "$1" ]]; then echo 0; else printf '%s\n' "$1" | wc -l; fi; }
 echo "persona: $(count "$skips") tests skipped${skips:+:}"
 [[ -z "$skips" ]] || printf '%s\n' "$skips"
 echo "persona: $(count "$sanitize_skips") sanitizer tests skipped${sanitize_skips:+:}"
 [[ -z "$sanitize_skips" ]] || printf '%s\n' "$sanitize_skips"
+echo "persona: $(count "$tsan_skips") ThreadSanitizer tests skipped${tsan_skips:+:}"
+[[ -z "$tsan_skips" ]] || printf '%s\n' "$tsan_skips"
 exit "$status"

@@ -2,6 +2,7 @@
 #   cpu      pure CPU tests
 #   vulkan   need a Vulkan device (lavapipe); validation layers are on and any message fails
 #   sanitize also built and run under ASan + UBSan by scripts/test.sh
+#   tsan     also built and run under ThreadSanitizer by scripts/test.sh (the runtime's threads)
 #   shared   use ../shared/data beside the checkout and skip (GTEST_SKIP) when it is absent
 include(GoogleTest)
 
@@ -11,12 +12,18 @@ set(PERSONA_LAVAPIPE_ICD "/usr/share/vulkan/icd.d/lvp_icd.x86_64.json")
 
 # The sanitizer build (scripts/test.sh) builds only this target: the tests labelled 'sanitize'.
 add_custom_target(persona_sanitize_tests)
+# ... and the ThreadSanitizer build this one: the tests labelled 'tsan'.
+add_custom_target(persona_tsan_tests)
 
-# persona_add_test(<name> SOURCES ... [LIBS ...] [LABELS ...] [SANITIZE])
+# persona_add_test(<name> SOURCES ... [LIBS ...] [LABELS ...] [SANITIZE] [TSAN])
 function(persona_add_test name)
-  cmake_parse_arguments(T "SANITIZE" "" "SOURCES;LIBS;LABELS" ${ARGN})
-  if(PERSONA_SANITIZE_ONLY AND NOT T_SANITIZE)
-    return()
+  cmake_parse_arguments(T "SANITIZE;TSAN" "" "SOURCES;LIBS;LABELS" ${ARGN})
+  if(PERSONA_SANITIZE_ONLY)
+    if(PERSONA_TSAN AND NOT T_TSAN)
+      return()
+    elseif(NOT PERSONA_TSAN AND NOT T_SANITIZE)
+      return()
+    endif()
   endif()
   add_executable(${name} ${T_SOURCES})
   target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main)
@@ -34,6 +41,10 @@ function(persona_add_test name)
   if(T_SANITIZE)
     list(APPEND labels sanitize)
     add_dependencies(persona_sanitize_tests ${name})
+  endif()
+  if(T_TSAN)
+    list(APPEND labels tsan)
+    add_dependencies(persona_tsan_tests ${name})
   endif()
   # CMake 3.25's gtest_discover_tests splits list-valued PROPERTIES, so each test gets one label
   # joined with '-' (ctest -L takes a regex: -L sanitize still selects "cpu-sanitize"), and each
