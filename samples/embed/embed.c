@@ -614,6 +614,7 @@ static void* audio_thread(void* arg) {
 static void look_at(const float eye[3], const float target[3], float m[16]) {
   float f[3] = {target[0] - eye[0], target[1] - eye[1], target[2] - eye[2]};
   float fl = sqrtf(f[0] * f[0] + f[1] * f[1] + f[2] * f[2]);
+  if (fl < 1e-6f) fail("--eye and --target are the same point");
   for (int i = 0; i < 3; ++i) f[i] /= fl;
   /* side = forward x up (0, 1, 0); up' = side x forward */
   float s[3] = {-f[2], 0.0f, f[0]};
