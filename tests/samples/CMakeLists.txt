@@ -1,8 +1,18 @@
-# samples/embed, built and run the way a host uses persona: against the installed package
-# (cmake --install into a scratch prefix, find_package and pkg-config), on lavapipe with validation.
-if(NOT PERSONA_SANITIZE_ONLY AND TARGET persona_c)
-  add_test(NAME embed_install
-    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/embed_install_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
-  set_tests_properties(embed_install PROPERTIES LABELS vulkan
-    ENVIRONMENT "VK_ICD_FILENAMES=/usr/share/vulkan/icd.d/lvp_icd.x86_64.json" TIMEOUT 900)
+# The samples, run the way a user runs them, on lavapipe with validation on:
+#   embed_install  samples/embed built against the installed package (cmake --install into a scratch
+#                  prefix, find_package and pkg-config), then run
+#   viewer_xvfb    the viewer in a virtual X display for a fixed number of frames, two screenshots compared
+if(PERSONA_SANITIZE_ONLY OR NOT TARGET persona_c)
+  return()
+endif()
+add_test(NAME embed_install
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/embed_install_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(embed_install PROPERTIES LABELS vulkan TIMEOUT 900
+  ENVIRONMENT "VK_ICD_FILENAMES=${PERSONA_LAVAPIPE_ICD}")
+if(TARGET persona_viewer)
+  add_test(NAME viewer_xvfb
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/viewer_test.sh $<TARGET_FILE:persona_viewer>
+            ${PROJECT_SOURCE_DIR}/tests/support/png_compare.py)
+  set_tests_properties(viewer_xvfb PROPERTIES LABELS vulkan TIMEOUT 600
+    ENVIRONMENT "VK_ICD_FILENAMES=${PERSONA_LAVAPIPE_ICD}")
 endif()

@@ -39,8 +39,8 @@ step "build it once more with pkg-config"
 # The .pc file lies in <libdir>/pkgconfig; libdir is lib or lib/<multiarch> depending on the build.
 pc=$(find "$prefix" -name persona.pc -print -quit)
 test -n "$pc"
-# prefix= in persona.pc is the build's configured prefix; point it at the scratch one.
-flags=$(PKG_CONFIG_PATH=$(dirname "$pc") pkg-config --define-variable=prefix="$prefix" --cflags --libs persona vulkan stb)
+# persona.pc finds its prefix from where it lies, so the scratch prefix needs nothing more.
+flags=$(PKG_CONFIG_PATH=$(dirname "$pc") pkg-config --cflags --libs persona vulkan stb)
 # shellcheck disable=SC2086  # the flags are words
 cc -std=c11 -Wall -Wextra -Wpedantic -Werror "$source/samples/embed/embed.c" -o "$tmp/embed_pkgconfig" $flags -lm -pthread
 LD_LIBRARY_PATH=$(dirname "$(find "$prefix" -name 'libpersona.so*' -print -quit)") "$tmp/embed_pkgconfig" --help > /dev/null
