@@ -17,7 +17,7 @@ Frames frame_energy(const AudioClip& clip, double frame_s) {
   Frames f;
   f.hop = std::max<std::size_t>(1, static_cast<std::size_t>(std::lround(frame_s * clip.sample_rate)));
   const std::size_t n = (clip.samples.size() + f.hop - 1) / f.hop;
-  f.db.resize(n);
+  f.db.assign(n, 0.0f);  // not resize(): GCC 12 at -O3 sees a null dereference in its default-append path
   for (std::size_t i = 0; i < n; ++i) {
     const std::size_t b = i * f.hop, e = std::min(clip.samples.size(), b + f.hop);
     double acc = 0.0;
