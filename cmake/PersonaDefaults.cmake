@@ -4,6 +4,12 @@ set(PERSONA_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor -Wold-
     -Wcast-align -Woverloaded-virtual -Wnull-dereference -Wimplicit-fallthrough)
 if(PERSONA_WERROR)
   list(APPEND PERSONA_WARNINGS -Werror)
+  # GCC 12 at -O3 (Release) reports overlapping copies and null dereferences inside libstdc++'s
+  # std::string and std::vector after inlining (GCC bug 105329 and its kin): false positives that
+  # would fail Release builds, so they stay warnings there.
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+    list(APPEND PERSONA_WARNINGS -Wno-error=restrict -Wno-error=null-dereference)
+  endif()
 endif()
 
 if(PERSONA_SANITIZE)

@@ -11,11 +11,12 @@ add_library(persona_pocketsphinx INTERFACE)
 target_include_directories(persona_pocketsphinx SYSTEM INTERFACE ${_ps_includes})
 target_link_libraries(persona_pocketsphinx INTERFACE ${POCKETSPHINX_LINK_LIBRARIES})
 
-add_library(persona_speech engine.cpp decoder_pool.cpp transcript_align.cpp mismatch.cpp recognition.cpp long_audio.cpp speaker_adaptation.cpp state_align.cpp cmudict.cpp adaptation.cpp speaker_profile.cpp lexicon.cpp text.cpp script_split.cpp ps_internal.cpp)
+add_library(persona_speech engine.cpp decoder_pool.cpp transcript_align.cpp mismatch.cpp recognition.cpp long_audio.cpp speaker_adaptation.cpp state_align.cpp cmudict.cpp adaptation.cpp speaker_profile.cpp lexicon.cpp text.cpp script_split.cpp ps_internal.cpp
+            streaming.cpp stream_frames.cpp)
 add_library(persona::speech ALIAS persona_speech)
 target_include_directories(persona_speech PUBLIC ${PROJECT_SOURCE_DIR}/tracker/include)
-target_link_libraries(persona_speech PUBLIC persona::core persona::audio
-                      PRIVATE persona_pocketsphinx persona::flite Threads::Threads Eigen3::Eigen nlohmann_json::nlohmann_json)
+target_link_libraries(persona_speech PUBLIC persona::core persona::audio persona::animation
+                      PRIVATE persona_pocketsphinx PkgConfig::SOXR persona::flite Threads::Threads Eigen3::Eigen nlohmann_json::nlohmann_json)
 target_compile_definitions(persona_speech PRIVATE
   PERSONA_POCKETSPHINX_MODEL_DIR="${PERSONA_POCKETSPHINX_MODEL_DIR}")
 persona_target_defaults(persona_speech)

@@ -260,15 +260,50 @@ Result<void> add_audio_terms(const ChannelVector& target, const ChannelVector& p
   return {};
 }
 
-Result<std::vector<FaceState>> animate(const Alignment& alignment, const PhonemeMap& map,
-                                       const AnimationConfig& config, double duration_s,
-                                       std::span<const ArticulationScale> scales) {
+FrameSequence::FrameSequence(const PhonemeMap& map, const AnimationConfig& config)
+    : map_(&map),
+      config_(config),
+      H_(static_cast<Eigen::Index>(kNumChannels), static_cast<Eigen::Index>(kNumChannels)),
+      g_(static_cast<Eigen::Index>(kNumChannels)),
+      lo_(Eigen::VectorXd::Zero(static_cast<Eigen::Index>(kNumChannels))),
+      hi_(Eigen::VectorXd::Ones(static_cast<Eigen::Index>(kNumChannels))) {}
+
+Result<FrameSequence> FrameSequence::create(const PhonemeMap& map, const AnimationConfig& config) {
   if (!(config.fps > 0.0 && config.fps <= 1000.0))
     return Error{ErrorCode::invalid_argument, "fps must be in (0, 1000]", "animation"};
   if (!(config.w_phoneme >= 0.0 && config.w_smooth >= 0.0 && config.w_phoneme + config.w_smooth > 0.0))
     return Error{ErrorCode::invalid_argument, "energy weights must be non-negative and not both 0", "animation"};
   if (!(config.closure_weight >= 1.0 && config.closure_weight <= 1e6))
     return Error{ErrorCode::invalid_argument, "closure_weight must be in [1, 1e6]", "animation"};
+  return FrameSequence(map, config);
+}
+
+Result<FaceState> FrameSequence::next(const Coarticulator& coarticulator) {
+  const double t = next_time();
+  const PhoneWeights p = coarticulator.weights(t);
+  const ChannelVector target = phoneme_target(*map_, p);
+  // Audio only, the Hessian is diagonal; the same solver takes the joint tracker's full one.
+  H_.setZero();
+  g_.setZero();
+  // The line's final rest is reached like a closure; the joint tracker leaves it to the video.
+  if (auto a = add_audio_terms(target, prev_, config_, H_, g_, std::max(p.closure, p.rest)); !a) return a.error();
+  Eigen::VectorXd b = prev_;
+  if (auto r = solve_box_qp(H_, g_, b, lo_, hi_); !r) return r.error();
+  FaceState s;
+  s.time_s = t;
+  s.frame = next_;
+  for (std::size_t u = 0; u < kNumUnits; ++u) s.units[u] = static_cast<float>(b[static_cast<Eigen::Index>(u)]);
+  s.tongue_out = static_cast<float>(b[static_cast<Eigen::Index>(kTongueChannel)]);
+  prev_ = b;
+  ++next_;
+  return s;
+}
+
+Result<std::vector<FaceState>> animate(const Alignment& alignment, const PhonemeMap& map,
+                                       const AnimationConfig& config, double duration_s,
+                                       std::span<const ArticulationScale> scales) {
+  auto sequence = FrameSequence::create(map, config);
+  if (!sequence) return sequence.error();
   if (!(duration_s >= 0.0)) {
     duration_s = 0.0;
     for (const auto& p : alignment.phones) duration_s = std::max(duration_s, p.end);
@@ -279,33 +314,12 @@ Result<std::vector<FaceState>> animate(const Alignment& alignment, const Phoneme
                                   duration_s > 0.0 ? duration_s : std::numeric_limits<double>::infinity());
   if (!co) return co.error();
   const auto frames = std::max<std::size_t>(1, static_cast<std::size_t>(std::ceil(duration_s * config.fps - 1e-9)));
-
-  const auto n = static_cast<Eigen::Index>(kNumChannels);
-  const Eigen::VectorXd lo = Eigen::VectorXd::Zero(n), hi = Eigen::VectorXd::Ones(n);
-  ChannelVector prev = ChannelVector::Zero();  // the face starts at rest
-  Eigen::MatrixXd H(n, n);
-  Eigen::VectorXd g(n);
   std::vector<FaceState> out;
   out.reserve(frames);
   for (std::size_t k = 0; k < frames; ++k) {
-    const double t = static_cast<double>(k) / config.fps;
-    const PhoneWeights p = co->weights(t);
-    const ChannelVector target = phoneme_target(map, p);
-    // Audio only, the Hessian is diagonal; the same solver takes the joint tracker's full one.
-    H.setZero();
-    g.setZero();
-    // The line's final rest is reached like a closure; the joint tracker leaves it to the video.
-    if (auto a = add_audio_terms(target, prev, config, H, g, std::max(p.closure, p.rest)); !a) return a.error();
-    Eigen::VectorXd b = prev;
-    auto r = solve_box_qp(H, g, b, lo, hi);
-    if (!r) return r.error();
-    FaceState s;
-    s.time_s = t;
-    s.frame = k;
-    for (std::size_t u = 0; u < kNumUnits; ++u) s.units[u] = static_cast<float>(b[static_cast<Eigen::Index>(u)]);
-    s.tongue_out = static_cast<float>(b[static_cast<Eigen::Index>(kTongueChannel)]);
-    out.push_back(s);
-    prev = b;
+    auto s = sequence->next(*co);
+    if (!s) return s.error();
+    out.push_back(*s);
   }
   log::debug("animation: {} frames at {} fps from {} phones", frames, config.fps, alignment.phones.size());
   return out;

@@ -125,6 +125,30 @@ double closure_phoneme_weight(double w_phoneme, double closure_weight, double cl
 Result<void> add_audio_terms(const ChannelVector& target, const ChannelVector& prev, const AnimationConfig& config,
                              Eigen::MatrixXd& H, Eigen::VectorXd& g, double closure = 0.0);
 
+// animate()'s per-frame solve, one frame at a time and in order: frame k at k / fps from the phone
+// vector at that time, the face at rest before frame 0. For a caller that learns the phones as it goes
+// (streaming, tracker/speech) and solves each frame with the coarticulation as it stands when the
+// frame is due. `map` must outlive the sequence.
+class FrameSequence {
+ public:
+  // Errors: invalid_argument for fps, weights or closure_weight out of animate()'s ranges.
+  static Result<FrameSequence> create(const PhonemeMap& map, const AnimationConfig& config);
+  // The next frame (time_s = frames() / fps, has_pose false). Errors: the solver's.
+  Result<FaceState> next(const Coarticulator& coarticulator);
+  std::size_t frames() const { return next_; }  // frames made so far
+  double next_time() const { return static_cast<double>(next_) / config_.fps; }
+  double fps() const { return config_.fps; }
+
+ private:
+  FrameSequence(const PhonemeMap& map, const AnimationConfig& config);
+  const PhonemeMap* map_;
+  AnimationConfig config_;
+  ChannelVector prev_ = ChannelVector::Zero();
+  Eigen::MatrixXd H_;
+  Eigen::VectorXd g_, lo_, hi_;
+  std::size_t next_ = 0;
+};
+
 // One FaceState per output frame at time k / fps, k = 0 .. ceil(duration_s * fps) - 1 (at least one
 // frame). duration_s < 0: the alignment's end. The face starts at rest; has_pose is false. `scales`:
 // the voice's energy per phone (measure_voice_energy; Coarticulator::create), or none.

@@ -129,6 +129,7 @@ class SpeechEngine {
   struct Impl;
 
  private:
+  friend class AudioStream;  // makes its own decoder from the engine's models (streaming.h)
   explicit SpeechEngine(std::unique_ptr<Impl> impl);
   std::unique_ptr<Impl> impl_;
 };

@@ -23,20 +23,11 @@
 #include "persona/tracker/gaze.h"
 #include "persona/tracker/landmarks.h"
 #include "persona/tracker/phoneme_map.h"
+#include "persona/tracker/phoneme_target.h"
 #include "persona/tracker/phones.h"
 #include "persona/tracker/video.h"
 
 namespace persona::face {
-
-// The phoneme term at one time: its target M p^t on the 46 units and how much a closure phone holds
-// the lips and jaw there (animation::PhoneWeights::closure), which weighs the term (frame_solver.h);
-// how much the line's final rest holds them (PhoneWeights::rest), which weighs it only in frames
-// without a face.
-struct PhonemeTarget {
-  Eigen::VectorXd units;
-  double closure = 0.0;
-  double rest = 0.0;
-};
 
 // The phoneme term at any time, from the speech's timed phones. Past the end of the audio there is
 // none: what the face did there is unknown (it is not silence), so those frames are solved from the
