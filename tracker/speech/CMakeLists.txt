@@ -31,3 +31,11 @@ persona_target_defaults(persona_speech_wer)
 add_executable(persona_align_eval tools/align_eval.cpp)
 target_link_libraries(persona_align_eval PRIVATE persona::speech persona::audio nlohmann_json::nlohmann_json)
 persona_target_defaults(persona_align_eval)
+
+# Measurement tool for docs/speech.md "Streaming" (AudioStream against the offline path on the same speech).
+add_executable(persona_stream_eval tools/stream_eval.cpp)
+target_link_libraries(persona_stream_eval PRIVATE persona::speech persona::animation persona::audio persona::synth CLI11::CLI11)
+target_compile_definitions(persona_stream_eval PRIVATE
+  PERSONA_EVAL_SENTENCES="${PROJECT_SOURCE_DIR}/bench/speech_eval/sentences.txt"
+  PERSONA_PHONEME_MAP="${PROJECT_SOURCE_DIR}/assets/phoneme_map/phone_to_units.json")
+persona_target_defaults(persona_stream_eval)

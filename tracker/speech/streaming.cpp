@@ -23,6 +23,7 @@ constexpr std::size_t kSamplesPerFrame = 160;  // one PocketSphinx frame at 16 k
 constexpr std::size_t kGrammarWords = 60;
 // An utterance cut in a pause keeps this much of the pause before the next one's speech.
 constexpr double kPauseKeptS = 0.15;
+constexpr int kWarmFrames = 100;
 
 struct SoxrDelete {
   void operator()(soxr_t s) const { soxr_delete(s); }
@@ -55,6 +56,7 @@ struct AudioStream::Impl {
   std::uint64_t utt_begin = 0;   // where the current utterance starts, in those
   std::vector<int16_t> utt_pcm;  // its audio so far
   bool finished = false;
+  bool warmed = false;  // the first second was decoded again with the estimates it gave
 
   std::optional<speech::StreamFrames> frames;
   std::vector<FaceState> pending;
@@ -106,7 +108,10 @@ void AudioStream::Impl::start_utterance() {
   } else if (ps_set_search(d, kPhoneSearch) < 0) {
     fail(ErrorCode::internal, "phone search missing", "streaming");
   }
-  if (ps_start_utt(d) < 0) fail(ErrorCode::internal, "PocketSphinx could not start an utterance", "streaming");
+  // A stream per utterance: PocketSphinx numbers a path's frames from its stream's start. The
+  // cepstral mean carries over (it is the feature module's, not the stream's).
+  if (ps_start_stream(d) < 0 || ps_start_utt(d) < 0)
+    fail(ErrorCode::internal, "PocketSphinx could not start an utterance", "streaming");
 }
 
 // The best path so far (the partial hypothesis).
@@ -178,6 +183,16 @@ bool AudioStream::Impl::cut_if_due(bool at_end) {
       whole_end = s.last + 1;
       whole_words = word + 1 - next_word;
     }
+  }
+  if (!warmed && n_frames >= kWarmFrames) {
+    // The decoder's estimates (cepstral mean, noise) start from the model's defaults and are updated
+    // at an utterance's end: the first second is decoded again once, with those it gave.
+    warmed = true;
+    ps_end_utt(ps());
+    start_utterance();
+    if (ps_process_raw(ps(), utt_pcm.data(), utt_pcm.size(), FALSE, FALSE) < 0)
+      fail(ErrorCode::internal, "PocketSphinx failed on the audio", "streaming");
+    return true;
   }
   const bool script_done = !grammar_word.empty() && next_word + whole_words == script.size();
   const double tail_s = segs.empty() ? 0.0 : (segs.back().last + 1 - segs.back().first) * kFrame;
@@ -279,7 +294,6 @@ Result<AudioStream> AudioStream::create(SpeechEngine& speech, const animation::P
       impl->script = engine.prepare(*impl->decoders, words, nullptr);
       if (impl->script.empty()) fail(ErrorCode::invalid_argument, "no word of the script can be pronounced", "streaming");
     }
-    if (!start_stream(impl->ps(), {})) fail(ErrorCode::internal, "PocketSphinx could not start a stream", "streaming");
     impl->start_utterance();
     return AudioStream(std::move(impl));
   });

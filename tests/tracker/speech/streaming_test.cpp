@@ -175,8 +175,8 @@ TEST(AudioStream, ScriptBoundariesAndFramesOnTime) {
   }
   std::printf("script, 10 ms chunks: %.1f%% of boundaries within 20 ms (offline %.1f%%)\n", 100 * total.share(),
               100 * offline_total.share());
-  // Measured: 73.0% (offline 85.5%).
-  EXPECT_GE(total.share(), 0.70);
+  // Measured: 79.6% (offline 85.5%).
+  EXPECT_GE(total.share(), 0.77);
 }
 
 TEST(AudioStream, PhoneDecodingWithoutScript) {
@@ -190,7 +190,7 @@ TEST(AudioStream, PhoneDecodingWithoutScript) {
     total.errors += score.errors;
   }
   std::printf("no script, 10 ms chunks: phone error rate %.1f%%\n", 100 * total.per());
-  EXPECT_LT(total.per(), 0.60);  // measured: 57.8%
+  EXPECT_LT(total.per(), 0.45);  // measured: 42.2%
 }
 
 TEST(AudioStream, ChunkSizeBarelyMatters) {
@@ -205,7 +205,7 @@ TEST(AudioStream, ChunkSizeBarelyMatters) {
     worst = std::max(worst, max_difference(small.frames, large.frames));
   }
   std::printf("10 ms vs 100 ms chunks: max coefficient difference %.3f\n", worst);
-  EXPECT_LE(worst, 0.16);  // measured: 0.148 (frames solved with 10 ms vs 100 ms more of the phones heard)
+  EXPECT_LE(worst, 0.10);  // measured: 0.089 (frames solved with up to 90 ms more of the phones heard)
 }
 
 TEST(AudioStream, RejectsBadInputAndKeepsWorking) {
