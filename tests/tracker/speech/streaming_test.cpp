@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <ctime>
 #include <limits>
 #include <string>
 #include <vector>
@@ -191,6 +192,87 @@ TEST(AudioStream, PhoneDecodingWithoutScript) {
   }
   std::printf("no script, 10 ms chunks: phone error rate %.1f%%\n", 100 * total.per());
   EXPECT_LT(total.per(), 0.45);  // measured: 42.2%
+}
+
+double thread_cpu_s() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
+}
+
+// The phones that start in [from, to).
+std::vector<TimedPhone> phones_in(const std::vector<TimedPhone>& phones, double from, double to) {
+  std::vector<TimedPhone> out;
+  for (const auto& p : phones)
+    if (p.start >= from && p.start < to) out.push_back(p);
+  return out;
+}
+
+TEST(AudioStream, TenMinutesAtFlatCost) {
+  // The five sentences with 0.6 s pauses, thirty times over: 10 minutes of free phone decoding.
+  test::FliteSpeech block;
+  block.rate = 16000;
+  for (const char* text : kSentences) {
+    const auto s = test::speak(text);
+    const double at = double(block.samples.size()) / block.rate;
+    for (auto p : s.phones) block.phones.push_back({p.phone, p.start + at, p.end + at});
+    block.samples.insert(block.samples.end(), s.samples.begin(), s.samples.end());
+    block.phones.push_back({"SIL", double(block.samples.size()) / block.rate, double(block.samples.size()) / block.rate + 0.6});
+    block.samples.resize(block.samples.size() + 9600, 0.0f);
+  }
+  const double block_s = double(block.samples.size()) / block.rate;
+  const int repeats = static_cast<int>(std::ceil(600.0 / block_s));
+  StreamingConfig config;
+  auto st = AudioStream::create(test::default_engine(), phoneme_map(), config);
+  ASSERT_TRUE(st);
+  std::vector<TimedPhone> truth;
+  std::vector<double> cpu_per_minute(11, 0.0);
+  std::size_t frames = 0;
+  for (int r = 0; r < repeats; ++r) {
+    for (const auto& p : block.phones) truth.push_back({p.phone, p.start + r * block_s, p.end + r * block_s});
+    for (std::size_t b = 0; b < block.samples.size(); b += 1600) {
+      const std::size_t e = std::min(block.samples.size(), b + 1600);
+      const double minute = st->audio_seconds() / 60.0;
+      const double t0 = thread_cpu_s();
+      ASSERT_TRUE(st->push(std::span<const float>(block.samples).subspan(b, e - b), block.rate, 1));
+      cpu_per_minute[std::min<std::size_t>(10, static_cast<std::size_t>(minute))] += thread_cpu_s() - t0;
+      frames += st->take_frames().size();
+    }
+  }
+  ASSERT_TRUE(st->finish());
+  frames += st->take_frames().size();
+  const double duration = repeats * block_s;
+  EXPECT_EQ(frames, static_cast<std::size_t>(std::ceil(duration * config.animation.fps - 1e-9)));
+  const Alignment heard = st->alignment();
+  const auto first = test::score_boundaries(phones_in(truth, 0, 60), phones_in(heard.phones, 0, 60), 0.020);
+  const auto last = test::score_boundaries(phones_in(truth, 540, 600), phones_in(heard.phones, 540, 600), 0.020);
+  std::printf("10 minutes: CPU %.2f s in the first minute, %.2f s in the tenth; PER %.1f%% then %.1f%%\n",
+              cpu_per_minute[0], cpu_per_minute[9], 100 * first.per(), 100 * last.per());
+  // The tenth minute costs what the first did (a decoder whose work grows with the stream fails).
+  EXPECT_LT(cpu_per_minute[9], 1.5 * cpu_per_minute[0]);  // measured: 0.96 times
+  EXPECT_LT(last.per(), first.per() + 0.05);
+}
+
+TEST(AudioStream, SpeechPastTheScriptIsDecodedPhoneByPhone) {
+  // The script holds the first sentence; the second follows after a short pause.
+  const auto a = test::speak(kSentences[0]), b = test::speak(kSentences[1]);
+  test::FliteSpeech both = a;
+  const double second_at = double(a.samples.size()) / a.rate + 0.2;
+  both.samples.resize(both.samples.size() + 3200, 0.0f);
+  both.samples.insert(both.samples.end(), b.samples.begin(), b.samples.end());
+  for (auto p : b.phones) both.phones.push_back({p.phone, p.start + second_at, p.end + second_at});
+  StreamingConfig config;
+  config.script = kSentences[0];
+  const Streamed st = stream(both, config, 0.010);
+  EXPECT_TRUE(st.on_time);
+  const auto first = test::score_boundaries(phones_in(a.phones, 0, second_at), phones_in(st.alignment.phones, 0, second_at), 0.020);
+  const auto second = test::score_boundaries(phones_in(both.phones, second_at, 1e9),
+                                             phones_in(st.alignment.phones, second_at, 1e9), 0.020);
+  std::printf("past the script: PER %.1f%% on the script, %.1f%% after it\n", 100 * first.per(), 100 * second.per());
+  // Measured: 0.0% and 29.0%: phone decoding's error rate after the script, not a script that ended
+  // leaving the rest silent (100%).
+  EXPECT_LT(first.per(), 0.05);
+  EXPECT_LT(second.per(), 0.35);
 }
 
 TEST(AudioStream, ChunkSizeBarelyMatters) {
