@@ -91,8 +91,10 @@ TEST(RuntimeStress, ThreadsPushPollAndRenderWhileTheWorkerTracks) {
     }
   });
 
-  while (next.load() * kChunk < audio.size() / 2) std::this_thread::sleep_for(std::chrono::milliseconds(5));
-  // Half-way: destroy while the worker is busy and every thread is still calling in.
+  // Destroy while the worker is busy and every thread is still calling in: once half the audio is pushed
+  // and the render thread has drawn a few frames.
+  while (next.load() * kChunk < audio.size() / 2 || c.renders.load() < 20)
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
   ASSERT_EQ(persona_destroy(rt), PERSONA_OK);
   std::this_thread::sleep_for(std::chrono::milliseconds(50));
   stop = true;

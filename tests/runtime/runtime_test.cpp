@@ -14,6 +14,7 @@ namespace persona::runtime {
 namespace {
 
 constexpr double kOrigin = 100.0;  // the host clock's time of the first sample
+constexpr double kLookahead = 0.2 - kProcessingMargin_s;  // the default budget's
 
 RuntimeConfig audio_config() {
   RuntimeConfig c;
@@ -55,20 +56,22 @@ TEST(Runtime, AudioPushedInTenMillisecondChunksMovesTheJawAndEndsAtRest) {
   for (std::size_t f = 0; f < u.samples.size(); f += chunk) {
     const std::size_t n = std::min(chunk, u.samples.size() - f);
     ASSERT_TRUE((*rt)->push_audio_s16({pcm.data() + 2 * f, 2 * n}, 48000, 2, kOrigin + double(f) / 48000.0));
-    if ((f / chunk) % 10 == 9) {
+    const double pushed = double(f + n) / 48000.0;
+    if ((f / chunk) % 10 == 9 && pushed > kLookahead) {
       ASSERT_TRUE((*rt)->wait_idle(30.0));
       auto s = (*rt)->latest();
-      ASSERT_TRUE(s) << "a state within the first 100 ms of audio";
+      ASSERT_TRUE(s) << "a state once the audio is past the look-ahead";
       max_jaw = std::max(max_jaw, s->arkit[jaw_open()]);
-      late = std::max(late, kOrigin + double(f + n) / 48000.0 - s->face.time_s);
+      late = std::max(late, kOrigin + pushed - s->face.time_s);
     }
   }
   ASSERT_TRUE((*rt)->finish());
   ASSERT_TRUE((*rt)->wait_idle(30.0));
   EXPECT_FALSE((*rt)->tracker_error()) << (*rt)->tracker_error()->describe();
   EXPECT_GT(max_jaw, 0.15f) << "the vowels open the jaw";
-  // Each state comes once the audio reaches its look-ahead: never later than the budget behind the audio.
-  EXPECT_LE(late, 0.2 - kProcessingMargin_s + 1.0 / 30.0 + 1e-6);
+  // Each state comes once the audio reaches its look-ahead: at most the look-ahead, a frame and the
+  // resampler's delay (soxr's high-quality filter holds back 17 ms of 48 kHz audio) behind the audio.
+  EXPECT_LE(late, kLookahead + 1.0 / 30.0 + 0.020);
   auto last = (*rt)->latest();
   ASSERT_TRUE(last);
   const auto stats = (*rt)->stats();

@@ -12,7 +12,7 @@ set_tests_properties(embed_install PROPERTIES LABELS vulkan TIMEOUT 900
 if(TARGET persona_viewer)
   add_test(NAME viewer_xvfb
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/viewer_test.sh $<TARGET_FILE:persona_viewer>
-            ${PROJECT_SOURCE_DIR}/tests/support/png_compare.py)
+            $<TARGET_FILE:persona_png_compare>)
   set_tests_properties(viewer_xvfb PROPERTIES LABELS vulkan TIMEOUT 600
     ENVIRONMENT "VK_ICD_FILENAMES=${PERSONA_LAVAPIPE_ICD}")
 endif()

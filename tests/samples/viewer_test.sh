@@ -13,5 +13,5 @@ PERSONA_VALIDATION=1 xvfb-run -a -s "-screen 0 1280x800x24" \
   "$viewer" --audio "$dir/line.wav" --text "Father saw a large hot pot on the wall." \
   --frames 45 --screenshot-at 2,24 --screenshot-prefix "$dir/shot" --width 800 --height 600
 # The avatar fills the left of the window (the controls are on the right); the mouth is in its lower middle.
-python3 "$compare" "$dir/shot_2.png" "$dir/shot_24.png" --box 0.05,0.1,0.45,0.9 --min-std 5
-python3 "$compare" "$dir/shot_2.png" "$dir/shot_24.png" --box 0.15,0.5,0.4,0.85 --min-diff 0.5
+"$compare" "$dir/shot_2.png" "$dir/shot_24.png" --box 0.05,0.1,0.45,0.9 --min-std 5
+"$compare" "$dir/shot_2.png" "$dir/shot_24.png" --box 0.15,0.5,0.4,0.85 --min-diff 3

@@ -4,3 +4,10 @@ add_library(persona::test_support ALIAS persona_test_support)
 target_include_directories(persona_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(persona_test_support PUBLIC persona::asset persona::core glm::glm PRIVATE TinyGLTF::TinyGLTF)
 persona_target_defaults(persona_test_support)
+
+# persona_png_compare: two screenshots' difference over a box, for the samples' tests (tests/samples).
+if(NOT PERSONA_SANITIZE_ONLY)
+  add_executable(persona_png_compare png_compare.cpp)
+  target_link_libraries(persona_png_compare PRIVATE PkgConfig::STB)
+  persona_target_defaults(persona_png_compare)
+endif()
