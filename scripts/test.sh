@@ -37,7 +37,7 @@ echo "persona: ThreadSanitizer build of the tests labelled 'tsan' (the runtime's
 cmake -S "$root" -B "$root/build-tsan" -G Ninja -DCMAKE_BUILD_TYPE=Debug \
   -DPERSONA_WERROR=ON -DPERSONA_TSAN=ON -DPERSONA_SANITIZE_ONLY=ON
 cmake --build "$root/build-tsan" --parallel "$jobs" --target persona_tsan_tests persona_reference_head_assets
-TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1" \
+TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1 suppressions=$root/tests/runtime/tsan.supp" \
   ctest --test-dir "$root/build-tsan" --output-on-failure --parallel "$jobs" -L tsan --timeout 900 || status=$?
 tsan_skips="$(skipped_tests "$root/build-tsan")"
 

@@ -255,6 +255,11 @@ LineResult process_line(const ManifestLine& line, const BatchConfig& config,
     if (config.mode == "transcript") {
       AlignReport report;
       alignment = engine.align_transcript(*clip, line.script, &report);
+      if (alignment && !report.used_recognition) {
+        for (const TimedWord& w : alignment->words)
+          if (!w.in_audio) r.words_not_in_audio.push_back(w.word);
+        r.unscripted = alignment->unscripted;
+      }
       if (alignment && report.used_recognition) {
         status = LineStatus::script_mismatch;
         message = kMismatch;
@@ -366,17 +371,41 @@ Result<BatchReport> run_batch(const Manifest& manifest, const std::vector<std::s
   return report;
 }
 
+namespace {
+
+// A line's words not in the audio and speech outside its script; reports written before they were
+// reported lack both.
+void read_deviations(const nlohmann::json& line, LineResult& out) {
+  if (const auto words = line.find("words_not_in_audio"); words != line.end())
+    out.words_not_in_audio = words->get<std::vector<std::string>>();
+  if (const auto speech = line.find("unscripted"); speech != line.end())
+    for (auto u = speech->begin(); u != speech->end(); ++u) {
+      UnscriptedSpeech heard;
+      heard.start = u->at("start").get<double>();
+      heard.end = u->at("end").get<double>();
+      heard.heard = u->at("heard").get<std::string>();
+      out.unscripted.push_back(std::move(heard));
+    }
+}
+
+}  // namespace
+
 nlohmann::json report_to_json(const BatchReport& report) {
   nlohmann::json lines = nlohmann::json::array();
   std::map<std::string, int> counts;
   for (const char* s : kStatusNames) counts[s] = 0;
   double audio = 0;
+  const auto ms = [](double s) { return std::round(s * 1000.0) / 1000.0; };
   for (const LineResult& l : report.lines) {
     ++counts[to_string(l.status)];
     audio += l.audio_s;
+    nlohmann::json unscripted = nlohmann::json::array();
+    for (const UnscriptedSpeech& u : l.unscripted)
+      unscripted.push_back({{"start", ms(u.start)}, {"end", ms(u.end)}, {"heard", u.heard}});
     lines.push_back({{"line", l.line}, {"id", l.id}, {"audio", l.audio}, {"status", to_string(l.status)},
-                     {"message", l.message}, {"audio_s", std::round(l.audio_s * 1000.0) / 1000.0},
-                     {"seconds", std::round(l.seconds * 1000.0) / 1000.0}, {"outputs", l.outputs}});
+                     {"message", l.message}, {"audio_s", ms(l.audio_s)}, {"seconds", ms(l.seconds)},
+                     {"outputs", l.outputs}, {"words_not_in_audio", l.words_not_in_audio},
+                     {"unscripted", unscripted}});
   }
   return {{"format", "persona-batch-report"}, {"version", 1}, {"manifest", report.manifest}, {"shard", report.shard},
           {"jobs", report.jobs}, {"wall_s", std::round(report.wall_s * 1000.0) / 1000.0},
@@ -409,6 +438,7 @@ Result<BatchReport> report_from_json(const nlohmann::json& j, std::string_view s
       x.audio_s = l.at("audio_s").get<double>();
       x.seconds = l.at("seconds").get<double>();
       x.outputs = l.at("outputs").get<std::vector<std::string>>();
+      read_deviations(l, x);
       r.lines.push_back(std::move(x));
     }
     return r;
@@ -480,6 +510,17 @@ std::string summary_table(const BatchReport& report) {
     if (!header) out += "\n| line | id | status | message |\n|---|---|---|---|\n";
     header = true;
     out += fmt::format("| {} | {} | {} | {} |\n", l.line, l.id, to_string(l.status), l.message);
+  }
+  header = false;
+  for (const LineResult& l : report.lines) {
+    if (l.words_not_in_audio.empty() && l.unscripted.empty()) continue;
+    if (!header) out += "\n| line | id | script words not in the audio | heard outside the script |\n|---|---|---|---|\n";
+    header = true;
+    std::string missing, heard;
+    for (const auto& w : l.words_not_in_audio) missing += (missing.empty() ? "" : ", ") + w;
+    for (const auto& u : l.unscripted)
+      heard += fmt::format("{}{:.2f}-{:.2f} s \"{}\"", heard.empty() ? "" : "; ", u.start, u.end, u.heard);
+    out += fmt::format("| {} | {} | {} | {} |\n", l.line, l.id, missing, heard);
   }
   return out;
 }

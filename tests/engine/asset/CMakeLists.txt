@@ -9,6 +9,6 @@ persona_add_test(gltf_export_tests
   SOURCES gltf_export_test.cpp
   LIBS persona::asset persona::test_support TinyGLTF::TinyGLTF
   LABELS cpu)
-if(TARGET persona_reference_head_assets)
+if(TARGET persona_reference_head_assets AND TARGET gltf_export_tests)
   add_dependencies(gltf_export_tests persona_reference_head_assets)
 endif()

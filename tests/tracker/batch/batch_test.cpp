@@ -104,6 +104,52 @@ TEST(Batch, EveryLineIsProcessedOrSaysWhyNot) {
   EXPECT_EQ(report_to_json(*again).at("lines"), report_to_json(*report).at("lines"));
 }
 
+// An actor who skips a word of the script and adds a phrase of their own: the lines still align, and
+// the report says which script word is not in the audio and what was heard outside the script.
+TEST(Batch, ReportsWhereALinePartsFromItsScript) {
+  const test::TempDir tmp;
+  for (const auto& [file, text] : {std::pair<std::string, std::string>{"skip.wav", "Glue the sheet to the blue background."},
+                                   {"add.wav", "It is easy to tell, my old friend, the depth of a well."}}) {
+    auto u = synth::synthesize(text, "slt");
+    ASSERT_TRUE(u) << u.error().describe();
+    ASSERT_TRUE(save_wav(tmp / file, u->samples, u->sample_rate));
+  }
+  std::ofstream(tmp / "lines.tsv") << "skip.wav\tGlue the sheet to the dark blue background.\tskip\n"
+                                   << "add.wav\tIt is easy to tell the depth of a well.\tadd\n";
+  auto manifest = read_manifest(tmp / "lines.tsv");
+  ASSERT_TRUE(manifest.ok()) << manifest.error().describe();
+  BatchConfig config;
+  config.out_dir = tmp / "out";
+  config.jobs = 1;
+  auto report = run_batch(*manifest, all_lines(*manifest), config);
+  ASSERT_TRUE(report.ok()) << report.error().describe();
+  const std::string table = summary_table(*report);
+  std::fputs(table.c_str(), stdout);
+  const LineResult& skip = line_of(*report, "skip");
+  EXPECT_EQ(skip.status, LineStatus::ok) << skip.message;
+  EXPECT_EQ(skip.words_not_in_audio, std::vector<std::string>{"dark"});
+  EXPECT_TRUE(skip.unscripted.empty());
+  const LineResult& add = line_of(*report, "add");
+  EXPECT_EQ(add.status, LineStatus::ok) << add.message;
+  EXPECT_TRUE(add.words_not_in_audio.empty());
+  ASSERT_FALSE(add.unscripted.empty()) << "the added phrase is reported";
+  EXPECT_GT(add.unscripted.front().end, add.unscripted.front().start);
+  EXPECT_NE(table.find("script words not in the audio"), std::string::npos);
+  EXPECT_NE(table.find("dark"), std::string::npos);
+  // Both survive the JSON round trip; a report of before them reads as none.
+  auto again = report_from_json(report_to_json(*report), "round trip");
+  ASSERT_TRUE(again.ok()) << again.error().describe();
+  EXPECT_EQ(report_to_json(*again).at("lines"), report_to_json(*report).at("lines"));
+  auto old = report_to_json(*report);
+  for (auto& l : old.at("lines")) {
+    l.erase("words_not_in_audio");
+    l.erase("unscripted");
+  }
+  auto read_old = report_from_json(old, "an older report");
+  ASSERT_TRUE(read_old.ok()) << read_old.error().describe();
+  EXPECT_TRUE(read_old->lines.front().words_not_in_audio.empty());
+}
+
 TEST(Batch, ResumeSkipsWhatIsCompleteAndRedoesWhatChanged) {
   const test::TempDir tmp;
   const fs::path manifest_file = make_library(tmp.path());

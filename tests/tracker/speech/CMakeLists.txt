@@ -23,4 +23,6 @@ endif()
 persona_add_test(speech_state_align_test SOURCES state_align_test.cpp LIBS persona::speech LABELS cpu SANITIZE)
 target_include_directories(speech_state_align_test PRIVATE ${PROJECT_SOURCE_DIR}/tracker/speech)
 persona_add_test(speech_streaming_test SOURCES streaming_test.cpp LIBS persona::speech persona::animation persona_flite_speech LABELS cpu)
-target_include_directories(speech_streaming_test PRIVATE ${PROJECT_SOURCE_DIR}/tracker/speech)
+if(TARGET speech_streaming_test)  # not in the sanitizer builds
+  target_include_directories(speech_streaming_test PRIVATE ${PROJECT_SOURCE_DIR}/tracker/speech)
+endif()

@@ -75,6 +75,10 @@ struct LineResult {
   double audio_s = 0;                // the audio's duration
   double seconds = 0;                // wall time spent on the line
   std::vector<std::string> outputs;  // files written (or found complete, when skipped)
+  // Transcript mode, where the script was aligned: where the actor parted from it. The script's words
+  // not found in the audio, and speech heard outside the script (its times and the words heard).
+  std::vector<std::string> words_not_in_audio;
+  std::vector<UnscriptedSpeech> unscripted;
 };
 
 struct BatchReport {
@@ -96,7 +100,8 @@ Result<BatchReport> run_batch(const Manifest& manifest, const std::vector<std::s
                               const std::function<void(std::size_t done, std::size_t total)>& progress = {});
 
 // {"manifest", "shard", "jobs", "wall_s", "startup_s", "audio_s", "counts": {status: n},
-//  "lines": [{"line", "id", "audio", "status", "message", "audio_s", "seconds", "outputs"}]}
+//  "lines": [{"line", "id", "audio", "status", "message", "audio_s", "seconds", "outputs",
+//             "words_not_in_audio": [word], "unscripted": [{"start", "end", "heard"}]}]}
 nlohmann::json report_to_json(const BatchReport& report);
 Result<BatchReport> report_from_json(const nlohmann::json& j, std::string_view source);
 Result<BatchReport> read_report(const std::filesystem::path& file);
@@ -105,7 +110,8 @@ Result<void> write_report(const BatchReport& report, const std::filesystem::path
 // The reports of the shards of one manifest as one: lines in manifest order; invalid_data when a line
 // appears in two reports (a line done twice) or the reports are of different manifests.
 Result<BatchReport> merge_reports(const std::vector<BatchReport>& reports);
-// A summary table (Markdown): the counts per status, the failures with their messages, speeds.
+// A summary table (Markdown): the counts per status, the failures with their messages, speeds, and
+// the lines that part from their scripts (words not in the audio, speech outside the script).
 std::string summary_table(const BatchReport& report);
 
 // Writes `bytes` to `file` through a temporary file in the same folder and a rename.
