@@ -4,7 +4,8 @@
 // the reference there). Per mode (script / free phones) and look-ahead: phone error rate and
 // boundaries within 20 ms (streaming and offline), the per-frame coefficient difference to offline
 // animate() on the offline phones (mean and max over frames of the largest channel difference;
-// voice energy off in both, and against animate_speech with it on), CPU x real time on one core.
+// voice energy off in both, and against animate_speech with it on), the same against animate() on the
+// stream's own final phones (what the look-ahead alone costs), CPU x real time on one core.
 #include <CLI/CLI.hpp>
 
 #include <algorithm>
@@ -46,6 +47,7 @@ struct Tally {
   scoring::PhoneScore stream, offline;  // against the truth, or stream against offline
   double frame_diff_sum = 0, frame_diff_max = 0;
   double energy_diff_sum = 0;
+  double own_diff_sum = 0, own_diff_max = 0;  // against animate() on the stream's own final phones
   std::size_t frames = 0;
   double stream_cpu = 0, offline_cpu = 0, audio_s = 0;
 };
@@ -106,6 +108,10 @@ Result<void> run(const std::vector<Clip>& clips, SpeechEngine& engine, const ani
     }
     compare_frames(frames, *offline_frames, t.frame_diff_sum, &t.frame_diff_max, &t.frames);
     compare_frames(frames, *energy_frames, t.energy_diff_sum, nullptr, nullptr);
+    // What the look-ahead alone costs: the same phones, known in full.
+    auto own_frames = animation::animate(heard, map, plain, c.audio.duration());
+    if (!own_frames) return own_frames.error();
+    compare_frames(frames, *own_frames, t.own_diff_sum, &t.own_diff_max, nullptr);
   }
   return {};
 }
@@ -172,8 +178,8 @@ int main(int argc, char** argv) {
   if (!dev_dir.empty()) sets["speech-dev"] = speech_dev(dev_dir, dev_count);
 
   std::cout << "| speech | mode | look-ahead | PER stream | PER offline | within 20 ms stream | within 20 ms offline "
-               "| frame diff mean / max | vs energy on (mean) | CPU x RT stream | CPU x RT offline |\n"
-               "|---|---|---|---|---|---|---|---|---|---|---|\n";
+               "| frame diff mean / max | vs energy on (mean) | vs own phones mean / max | CPU x RT stream | CPU x RT offline |\n"
+               "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& [name, clips] : sets) {
     for (bool script : {true, false}) {
       for (double lookahead : lookaheads) {
@@ -185,14 +191,15 @@ int main(int argc, char** argv) {
         const bool truth = !clips.empty() && !clips.front().truth.empty();
         auto pct = [](double v) { return fmt::format("{:.1f}%", 100 * v); };
         std::cout << fmt::format("| {} ({} clips, {:.0f} s) | {} | {:.2f} s | {} | {} | {} | {} | {:.3f} / {:.3f} | {:.3f} | "
-                                 "{:.3f} | {:.3f} |\n",
+                                 "{:.3f} / {:.3f} | {:.3f} | {:.3f} |\n",
                                  name, clips.size(), t.audio_s, script ? "script" : "phones", lookahead,
                                  pct(t.stream.per()) + (truth ? "" : " (of offline)"),
                                  truth ? pct(t.offline.per()) : "-",
                                  pct(t.stream.boundary_share()) + (truth ? "" : " (of offline)"),
                                  truth ? pct(t.offline.boundary_share()) : "-",
                                  t.frames ? t.frame_diff_sum / double(t.frames) : 0.0, t.frame_diff_max,
-                                 t.frames ? t.energy_diff_sum / double(t.frames) : 0.0, t.stream_cpu / t.audio_s,
+                                 t.frames ? t.energy_diff_sum / double(t.frames) : 0.0,
+                                 t.frames ? t.own_diff_sum / double(t.frames) : 0.0, t.own_diff_max, t.stream_cpu / t.audio_s,
                                  t.offline_cpu / t.audio_s);
         std::cout.flush();
       }
