@@ -323,7 +323,11 @@ Result<void> AudioStream::push(std::span<const float> interleaved, int rate, int
         soxr_error_t err = nullptr;
         const soxr_quality_spec_t q = soxr_quality_spec(SOXR_HQ, 0);
         const soxr_io_spec_t io = soxr_io_spec(SOXR_FLOAT32_I, SOXR_FLOAT32_I);
-        s.soxr.reset(soxr_create(rate, kSpeechRate, 1, &err, &io, &q, nullptr));
+        // The offline conversion's filter (HQ, linear phase) in smaller DFT blocks: what soxr holds
+        // back of a 10 ms push drops from 115 to 52 ms at 8 kHz, 37 to 15 ms at 48 kHz.
+        soxr_runtime_spec_t runtime = soxr_runtime_spec(1);
+        runtime.log2_large_dft_size = 10;
+        s.soxr.reset(soxr_create(rate, kSpeechRate, 1, &err, &io, &q, &runtime));
         if (err || !s.soxr) fail(ErrorCode::internal, std::string("soxr: ") + (err ? err : "create failed"), "streaming");
       }
       s.rate = rate;

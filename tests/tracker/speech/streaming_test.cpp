@@ -301,6 +301,10 @@ TEST(AudioStream, RejectsBadInputAndKeepsWorking) {
   ASSERT_TRUE(st->push(all.subspan(0, half), s.rate, 1));
   EXPECT_TRUE(st->push({}, s.rate, 1));
   const double heard = st->audio_seconds();
+  // The resampler holds back its filter's delay and part of a block: 30.3 ms here (over a run of
+  // 10 ms pushes at most 52 ms at 8 kHz; 115 ms in soxr's default DFT blocks).
+  std::printf("soxr holds back %.1f ms of 8 kHz input\n", 1000 * (double(half) / s.rate - heard));
+  EXPECT_LT(double(half) / s.rate - heard, 0.035);
   std::vector<float> bad(all.begin(), all.begin() + 800);
   bad[400] = std::numeric_limits<float>::quiet_NaN();
   auto r = st->push(bad, s.rate, 1);

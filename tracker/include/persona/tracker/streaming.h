@@ -22,6 +22,11 @@
 // Voice energy (AnimationConfig::voice_energy) is not applied in streaming: its scales need
 // line-wide medians. Every phone is at full strength (as animate() without scales).
 //
+// Cost and memory: one push costs its audio's decoding (~0.03 x real time with a script, ~0.08 free,
+// 10 ms pushes; docs/speech.md) and a read of the partial path; the decoder holds at most one
+// utterance (max_utterance_s) of audio. alignment() keeps every phone of the stream (~10 per second
+// of speech); the frame side looks at the last 2 s of them.
+//
 // Not thread-safe: one thread calls one stream (several streams may run on several threads).
 #include <cstddef>
 #include <memory>
