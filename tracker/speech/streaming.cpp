@@ -56,7 +56,7 @@ struct AudioStream::Impl {
   std::uint64_t utt_begin = 0;   // where the current utterance starts, in those
   std::vector<int16_t> utt_pcm;  // its audio so far
   bool finished = false;
-  bool warmed = false;  // the first second was decoded again with the estimates it gave
+  bool warmed = false;  // the first second was decoded again with the cepstral mean it gave
 
   std::optional<speech::StreamFrames> frames;
   std::vector<FaceState> pending;
@@ -163,6 +163,16 @@ bool AudioStream::Impl::cut_if_due(bool at_end) {
     frames->set_tentative({});
     return false;
   }
+  if (!warmed && n_frames >= kWarmFrames) {
+    // The cepstral mean starts from the model's default and is updated at an utterance's end: the
+    // first second is decoded again once, with the mean it gave (free phones: 61% PER without).
+    warmed = true;
+    ps_end_utt(ps());
+    start_utterance();
+    if (ps_process_raw(ps(), utt_pcm.data(), utt_pcm.size(), FALSE, FALSE) < 0)
+      fail(ErrorCode::internal, "PocketSphinx failed on the audio", "streaming");
+    return true;
+  }
   // The last whole unit on the path: a script word whose phones are all there with something after
   // them, or (phone decoding) any phone but the last segment.
   int whole_end = 0;  // frame after it
@@ -183,16 +193,6 @@ bool AudioStream::Impl::cut_if_due(bool at_end) {
       whole_end = s.last + 1;
       whole_words = word + 1 - next_word;
     }
-  }
-  if (!warmed && n_frames >= kWarmFrames) {
-    // The decoder's estimates (cepstral mean, noise) start from the model's defaults and are updated
-    // at an utterance's end: the first second is decoded again once, with those it gave.
-    warmed = true;
-    ps_end_utt(ps());
-    start_utterance();
-    if (ps_process_raw(ps(), utt_pcm.data(), utt_pcm.size(), FALSE, FALSE) < 0)
-      fail(ErrorCode::internal, "PocketSphinx failed on the audio", "streaming");
-    return true;
   }
   const bool script_done = !grammar_word.empty() && next_word + whole_words == script.size();
   const double tail_s = segs.empty() ? 0.0 : (segs.back().last + 1 - segs.back().first) * kFrame;

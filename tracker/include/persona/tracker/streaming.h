@@ -73,7 +73,8 @@ class AudioStream {
   // channel count may not change within a stream (invalid_argument). Converted to 16 kHz mono with
   // soxr in streaming mode. Empty pushes are fine. Rejected pushes (invalid_argument for the rate or
   // channels, invalid_data for NaN or infinite samples or a size that is not whole frames) change
-  // nothing. After finish(): invalid_argument.
+  // nothing. After finish(): invalid_argument. An internal error (ErrorCode::internal: PocketSphinx or
+  // soxr failed) leaves the stream in an unknown state: make a new one.
   Result<void> push(std::span<const float> interleaved, int rate, int channels);
   // The frames that became due since the last call, in order: FaceState::time_s = frame / fps on the
   // stream's clock (0 = the first sample pushed), has_pose false.
