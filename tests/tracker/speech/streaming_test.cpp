@@ -208,10 +208,18 @@ std::vector<TimedPhone> phones_in(const std::vector<TimedPhone>& phones, double 
   return out;
 }
 
-TEST(AudioStream, TenMinutesAtFlatCost) {
-  // The five sentences with 0.6 s pauses, thirty times over: 10 minutes of free phone decoding.
+struct LongRun {
+  std::vector<double> cpu_per_minute = std::vector<double>(11, 0.0);
+  test::BoundaryScore first_minute, tenth_minute;
+  bool all_frames = false;
+};
+
+// The five sentences with 0.6 s pauses, thirty times over (10 minutes), pushed in 100 ms chunks;
+// `with_script`: the script is all of it.
+LongRun ten_minutes(bool with_script) {
   test::FliteSpeech block;
   block.rate = 16000;
+  std::string block_text;
   for (const char* text : kSentences) {
     const auto s = test::speak(text);
     const double at = double(block.samples.size()) / block.rate;
@@ -219,14 +227,18 @@ TEST(AudioStream, TenMinutesAtFlatCost) {
     block.samples.insert(block.samples.end(), s.samples.begin(), s.samples.end());
     block.phones.push_back({"SIL", double(block.samples.size()) / block.rate, double(block.samples.size()) / block.rate + 0.6});
     block.samples.resize(block.samples.size() + 9600, 0.0f);
+    block_text += std::string(text) + " ";
   }
   const double block_s = double(block.samples.size()) / block.rate;
   const int repeats = static_cast<int>(std::ceil(600.0 / block_s));
   StreamingConfig config;
+  if (with_script)
+    for (int r = 0; r < repeats; ++r) config.script += block_text;
+  LongRun run;
   auto st = AudioStream::create(test::default_engine(), phoneme_map(), config);
-  ASSERT_TRUE(st);
+  EXPECT_TRUE(st);
+  if (!st) return run;
   std::vector<TimedPhone> truth;
-  std::vector<double> cpu_per_minute(11, 0.0);
   std::size_t frames = 0;
   for (int r = 0; r < repeats; ++r) {
     for (const auto& p : block.phones) truth.push_back({p.phone, p.start + r * block_s, p.end + r * block_s});
@@ -234,23 +246,41 @@ TEST(AudioStream, TenMinutesAtFlatCost) {
       const std::size_t e = std::min(block.samples.size(), b + 1600);
       const double minute = st->audio_seconds() / 60.0;
       const double t0 = thread_cpu_s();
-      ASSERT_TRUE(st->push(std::span<const float>(block.samples).subspan(b, e - b), block.rate, 1));
-      cpu_per_minute[std::min<std::size_t>(10, static_cast<std::size_t>(minute))] += thread_cpu_s() - t0;
+      EXPECT_TRUE(st->push(std::span<const float>(block.samples).subspan(b, e - b), block.rate, 1));
+      run.cpu_per_minute[std::min<std::size_t>(10, static_cast<std::size_t>(minute))] += thread_cpu_s() - t0;
       frames += st->take_frames().size();
     }
   }
-  ASSERT_TRUE(st->finish());
+  EXPECT_TRUE(st->finish());
   frames += st->take_frames().size();
-  const double duration = repeats * block_s;
-  EXPECT_EQ(frames, static_cast<std::size_t>(std::ceil(duration * config.animation.fps - 1e-9)));
+  run.all_frames = frames == static_cast<std::size_t>(std::ceil(repeats * block_s * config.animation.fps - 1e-9));
   const Alignment heard = st->alignment();
-  const auto first = test::score_boundaries(phones_in(truth, 0, 60), phones_in(heard.phones, 0, 60), 0.020);
-  const auto last = test::score_boundaries(phones_in(truth, 540, 600), phones_in(heard.phones, 540, 600), 0.020);
-  std::printf("10 minutes: CPU %.2f s in the first minute, %.2f s in the tenth; PER %.1f%% then %.1f%%\n",
-              cpu_per_minute[0], cpu_per_minute[9], 100 * first.per(), 100 * last.per());
+  run.first_minute = test::score_boundaries(phones_in(truth, 0, 60), phones_in(heard.phones, 0, 60), 0.020);
+  run.tenth_minute = test::score_boundaries(phones_in(truth, 540, 600), phones_in(heard.phones, 540, 600), 0.020);
+  std::printf("10 minutes (%s): CPU %.2f s in the first minute, %.2f s in the tenth; PER %.1f%% then %.1f%%, "
+              "within 20 ms %.1f%% then %.1f%%\n",
+              with_script ? "script" : "free phones", run.cpu_per_minute[0], run.cpu_per_minute[9],
+              100 * run.first_minute.per(), 100 * run.tenth_minute.per(), 100 * run.first_minute.share(),
+              100 * run.tenth_minute.share());
+  return run;
+}
+
+TEST(AudioStream, TenMinutesAtFlatCost) {
+  const LongRun run = ten_minutes(false);
+  EXPECT_TRUE(run.all_frames);
   // The tenth minute costs what the first did (a decoder whose work grows with the stream fails).
-  EXPECT_LT(cpu_per_minute[9], 1.5 * cpu_per_minute[0]);  // measured: 0.96 times
-  EXPECT_LT(last.per(), first.per() + 0.05);
+  EXPECT_LT(run.cpu_per_minute[9], 1.5 * run.cpu_per_minute[0]);  // measured: 0.96-1.02 times
+  EXPECT_LT(run.tenth_minute.per(), run.first_minute.per() + 0.05);
+}
+
+TEST(AudioStream, TenMinuteScriptAtFlatCost) {
+  const LongRun run = ten_minutes(true);
+  EXPECT_TRUE(run.all_frames);
+  EXPECT_LT(run.cpu_per_minute[9], 1.5 * run.cpu_per_minute[0]);  // measured: 0.88 times
+  // Still on the script in the tenth minute, as good as in the first (measured: PER 0.0% then 0.2%,
+  // 81.7% then 82.0% within 20 ms).
+  EXPECT_GE(run.tenth_minute.share(), run.first_minute.share() - 0.05);
+  EXPECT_LT(run.tenth_minute.per(), 0.01);
 }
 
 TEST(AudioStream, SpeechPastTheScriptIsDecodedPhoneByPhone) {
