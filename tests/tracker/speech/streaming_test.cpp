@@ -375,6 +375,19 @@ TEST(AudioStream, PhonemeTargetOnlyOnceItsLookaheadIsIn) {
   EXPECT_FALSE(st->phoneme_target(-0.1).has_value());
   const auto t = st->phoneme_target(0.5);
   EXPECT_EQ(t->units.size(), static_cast<Eigen::Index>(kNumUnits));
+  ASSERT_TRUE(st->push(std::span<const float>(s.samples).subspan(16000), s.rate, 1));
+  ASSERT_TRUE(st->finish());
+  // After the end, the term is the offline one (face::PhonemeTargets) on the stream's phones.
+  auto offline = animation::Coarticulator::create(st->alignment(), {}, {}, st->audio_seconds());
+  ASSERT_TRUE(offline);
+  for (double time : {0.3, 0.8, 1.4, st->audio_seconds() - 0.05}) {
+    const auto streamed = st->phoneme_target(time);
+    ASSERT_TRUE(streamed.has_value()) << time;
+    const animation::PhoneWeights p = offline->weights(time);
+    EXPECT_LE((streamed->units - animation::phoneme_target(phoneme_map(), p).head(kNumUnits)).cwiseAbs().maxCoeff(), 1e-9);
+    EXPECT_NEAR(streamed->closure, p.closure, 1e-12);
+    EXPECT_NEAR(streamed->rest, p.rest, 1e-12);
+  }
 }
 
 TEST(AudioStream, CreateRejectsBadSettings) {
