@@ -4,20 +4,25 @@
 //
 // Decoding: PocketSphinx is fed each pushed chunk and its partial best path read after it. With a
 // script, the path runs through a grammar of the script's phones (one-phone words, optional silence
-// between words, free to stop after any word); without one, or once speech runs past the script's
-// last word, free phone decoding (allphone, as decode_phones). An utterance ends at a pause (a
-// silence of StreamingConfig::pause_s on the path) or at max_utterance_s, and the next one starts from
-// the end of its last whole word (the audio after it is decoded again), so cost and memory per second
-// stay flat over long streams; times stay on the stream's clock. Phones before the cut are firm; the
-// ones after are tentative and may change with later audio.
+// between words, the next 60 words; the partial path may stop anywhere); without one, or once speech
+// runs past the script's last word, free phone decoding (allphone, as decode_phones). An utterance
+// ends at a pause (a silence of StreamingConfig::pause_s on the path) or at max_utterance_s, and the
+// next one starts from the end of its last whole word (the audio after it is decoded again), so cost
+// and memory per second stay flat over long streams; times stay on the stream's clock. The first
+// second is decoded twice (the cepstral mean PocketSphinx starts from is the model's default). Phones
+// before a cut are firm; the ones after are tentative and may change with later audio.
+// Unlike align_transcript, the script's words must all be spoken, in order: no skipped words,
+// noise fillers or hesitations, and no mismatch test (a wrong script is forced onto the audio).
 //
 // Frames: the frame at t = k / fps is solved once, when audio to t + lookahead_s is in, with the
 // coarticulation of the phones as they stand then and animate()'s per-frame solve
-// (animation::FrameSequence). Given the same phones a frame equals animate()'s; what differs in
-// streaming is only what is not known yet at t + lookahead_s: the phone still being spoken is
-// taken to end there (its sustain is shorter), and a silence at the end of the phones heard so far
-// is the line's end (the mouth heads to rest) until speech follows it. finish() makes the rest due
-// with the audio's true end, so the line's end comes to rest as offline.
+// (animation::FrameSequence). Against animate() on the stream's final phones, what differs is only
+// what is not known yet at t + lookahead_s: phones that are revised later, the phone still being
+// spoken (taken to end there: its sustain is shorter), a phone starting later whose onset reaches
+// back further than the look-ahead (lip protrusion: 0.15 s), and a silence at the end of the phones
+// heard so far, which is the line's end (the mouth heads to rest) until speech follows it. Given the
+// same phones, the frames are animate()'s. finish() makes the rest due with the audio's true end, so
+// the line's end comes to rest as offline.
 //
 // Voice energy (AnimationConfig::voice_energy) is not applied in streaming: its scales need
 // line-wide medians. Every phone is at full strength (as animate() without scales).
