@@ -276,7 +276,7 @@ TEST(AudioStream, TenMinutesAtFlatCost) {
 TEST(AudioStream, TenMinuteScriptAtFlatCost) {
   const LongRun run = ten_minutes(true);
   EXPECT_TRUE(run.all_frames);
-  EXPECT_LT(run.cpu_per_minute[9], 1.5 * run.cpu_per_minute[0]);  // measured: 0.88 times
+  EXPECT_LT(run.cpu_per_minute[9], 1.5 * run.cpu_per_minute[0]);  // measured: 0.88-1.04 times
   // Still on the script in the tenth minute, as good as in the first (measured: PER 0.0% then 0.2%,
   // 81.7% then 82.0% within 20 ms).
   EXPECT_GE(run.tenth_minute.share(), run.first_minute.share() - 0.05);
