@@ -4,23 +4,33 @@
 //
 // Decoding: PocketSphinx is fed each pushed chunk and its partial best path read after it. With a
 // script, the path runs through a grammar of the script's phones (one-phone words, optional silence
-// between words, free to stop after any word); without one, or once speech runs past the script's
-// last word, free phone decoding (allphone, as decode_phones). An utterance ends at a pause (a
-// silence of StreamingConfig::pause_s on the path) or at max_utterance_s, and the next one starts from
-// the end of its last whole word (the audio after it is decoded again), so cost and memory per second
-// stay flat over long streams; times stay on the stream's clock. Phones before the cut are firm; the
-// ones after are tentative and may change with later audio.
+// between words, the next 60 words; the partial path may stop anywhere); without one, or once speech
+// runs past the script's last word, free phone decoding (allphone, as decode_phones). An utterance
+// ends at a pause (a silence of StreamingConfig::pause_s on the path) or at max_utterance_s, and the
+// next one starts from the end of its last whole word (the audio after it is decoded again), so cost
+// and memory per second stay flat over long streams; times stay on the stream's clock. The first
+// second is decoded twice (the cepstral mean PocketSphinx starts from is the model's default). Phones
+// before a cut are firm; the ones after are tentative and may change with later audio.
+// Unlike align_transcript, the script's words must all be spoken, in order: no skipped words,
+// noise fillers or hesitations, and no mismatch test (a wrong script is forced onto the audio).
 //
 // Frames: the frame at t = k / fps is solved once, when audio to t + lookahead_s is in, with the
 // coarticulation of the phones as they stand then and animate()'s per-frame solve
-// (animation::FrameSequence). Given the same phones a frame equals animate()'s; what differs in
-// streaming is only what is not known yet at t + lookahead_s: the phone still being spoken is
-// taken to end there (its sustain is shorter), and a silence at the end of the phones heard so far
-// is the line's end (the mouth heads to rest) until speech follows it. finish() makes the rest due
-// with the audio's true end, so the line's end comes to rest as offline.
+// (animation::FrameSequence). Against animate() on the stream's final phones, what differs is only
+// what is not known yet at t + lookahead_s: phones that are revised later, the phone still being
+// spoken (taken to end there: its sustain is shorter), a phone starting later whose onset reaches
+// back further than the look-ahead (lip protrusion: 0.15 s), and a silence at the end of the phones
+// heard so far, which is the line's end (the mouth heads to rest) until speech follows it. Given the
+// same phones, the frames are animate()'s. finish() makes the rest due with the audio's true end, so
+// the line's end comes to rest as offline.
 //
 // Voice energy (AnimationConfig::voice_energy) is not applied in streaming: its scales need
 // line-wide medians. Every phone is at full strength (as animate() without scales).
+//
+// Cost and memory: one push costs its audio's decoding (~0.03 x real time with a script, ~0.08 free,
+// 10 ms pushes; docs/speech.md) and a read of the partial path; the decoder holds at most one
+// utterance (max_utterance_s) of audio. alignment() keeps every phone of the stream (~10 per second
+// of speech); the frame side looks at the last 2 s of them.
 //
 // Not thread-safe: one thread calls one stream (several streams may run on several threads).
 #include <cstddef>
@@ -68,7 +78,8 @@ class AudioStream {
   // channel count may not change within a stream (invalid_argument). Converted to 16 kHz mono with
   // soxr in streaming mode. Empty pushes are fine. Rejected pushes (invalid_argument for the rate or
   // channels, invalid_data for NaN or infinite samples or a size that is not whole frames) change
-  // nothing. After finish(): invalid_argument.
+  // nothing. After finish(): invalid_argument. An internal error (ErrorCode::internal: PocketSphinx or
+  // soxr failed) leaves the stream in an unknown state: make a new one.
   Result<void> push(std::span<const float> interleaved, int rate, int channels);
   // The frames that became due since the last call, in order: FaceState::time_s = frame / fps on the
   // stream's clock (0 = the first sample pushed), has_pose false.
