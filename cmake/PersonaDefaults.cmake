@@ -4,6 +4,13 @@ set(PERSONA_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor -Wold-
     -Wcast-align -Woverloaded-virtual -Wnull-dereference -Wimplicit-fallthrough)
 if(PERSONA_WERROR)
   list(APPEND PERSONA_WARNINGS -Werror)
+  # GCC 12 reports null dereferences and overlapping copies inside libstdc++'s std::string and
+  # std::vector after inlining (GCC bug 105329 and its kin): false positives that come and go with
+  # unrelated code (a vector<string> growing in CLI11's option parsing, vector::assign of structs
+  # holding strings). They stay visible as warnings; an error for them fails builds at random.
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+    list(APPEND PERSONA_WARNINGS -Wno-error=restrict -Wno-error=null-dereference)
+  endif()
 endif()
 
 if(PERSONA_SANITIZE AND PERSONA_TSAN)

@@ -1,12 +1,13 @@
 // The runtime as a game runs it (docs/perf.md, "Runtime"):
 //   latency   a line pushed in 10 ms chunks at real-time pace: from the arrival of the audio at a state's
 //             time to the state's publication (median, p99), and the process's CPU per second of audio
-//   render    the render thread's frame time (render() at 256x256) with the tracker idle, then busy on
-//             audio pushed as fast as it takes it: median and p99 of each, and the ratio
+//   render    the render thread's frame time (render() at 256x256) with the tracker idle, then with it
+//             tracking speech at real-time pace, then flat out: median and p99 of each, and the ratios
 //   memory    a long stream pushed as fast as the worker takes it: resident memory every minute of audio
 #include <sys/resource.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <fstream>
@@ -111,25 +112,45 @@ std::vector<double> frame_times(Runtime& rt, int frames) {
   return ms;
 }
 
-void render(int frames) {
-  auto rt = make(Rendering::offscreen);
-  frame_times(*rt, 5);  // warm-up
-  const auto idle = frame_times(*rt, frames);
-  const auto audio = speech(60.0);
+// The render thread's frame times while a feeder pushes speech in 10 ms chunks, at real-time pace (what a
+// game does) or as fast as the worker takes it (the tracker never idle).
+std::vector<double> frame_times_while_fed(Runtime& rt, int frames, bool paced, bool& tracker_kept_busy) {
+  const auto audio = speech(120.0);
+  std::atomic<bool> stop{false};
   std::thread feeder([&] {
     const std::size_t chunk = kSpeechRate / 100;
-    for (std::size_t k = 0; (k + 1) * chunk <= audio.size(); ++k)
-      if (!rt->push_audio({audio.data() + k * chunk, chunk}, kSpeechRate, 1, double(k) * 0.01)) return;
+    const auto start = Clock::now();
+    for (std::size_t k = 0; !stop && (k + 1) * chunk <= audio.size(); ++k) {
+      if (paced) std::this_thread::sleep_until(start + std::chrono::microseconds((k + 1) * 10000));
+      if (!rt.push_audio({audio.data() + k * chunk, chunk}, kSpeechRate, 1, double(k) * 0.01)) return;
+    }
   });
-  const auto busy = frame_times(*rt, frames);
-  const bool tracker_was_busy = !rt->stats().idle;
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));  // the worker under way
+  auto ms = frame_times(rt, frames);
+  tracker_kept_busy = paced || !rt.stats().idle;
+  stop = true;
   feeder.join();
-  std::printf("render: %d frames of 256x256 each, own device (%s)\n", frames, rt->engine()->device_name().c_str());
-  std::printf("  tracker idle: median %.2f ms, p99 %.2f ms\n", percentile(idle, 0.5), percentile(idle, 0.99));
-  std::printf("  tracker busy: median %.2f ms, p99 %.2f ms%s\n", percentile(busy, 0.5), percentile(busy, 0.99),
-              tracker_was_busy ? "" : " (the tracker caught up before the last frame)");
-  std::printf("  busy / idle: median %.2f, p99 %.2f\n", percentile(busy, 0.5) / percentile(idle, 0.5),
-              percentile(busy, 0.99) / percentile(idle, 0.99));
+  return ms;
+}
+
+void render(int frames) {
+  std::printf("render: %d frames of 256x256 each per row, own device\n", frames);
+  std::vector<double> idle;
+  for (const bool paced : {true, false}) {
+    auto rt = make(Rendering::offscreen);  // a fresh stream for each row
+    frame_times(*rt, 5);  // warm-up
+    if (idle.empty()) {
+      idle = frame_times(*rt, frames);
+      std::printf("  device %s\n  tracker idle:               median %.2f ms, p99 %.2f ms\n",
+                  rt->engine()->device_name().c_str(), percentile(idle, 0.5), percentile(idle, 0.99));
+    }
+    bool kept_busy = false;
+    const auto busy = frame_times_while_fed(*rt, frames, paced, kept_busy);
+    std::printf("  tracker %s median %.2f ms, p99 %.2f ms; busy / idle: median %.2f, p99 %.2f%s\n",
+                paced ? "at real-time pace: " : "flat out:          ", percentile(busy, 0.5), percentile(busy, 0.99),
+                percentile(busy, 0.5) / percentile(idle, 0.5), percentile(busy, 0.99) / percentile(idle, 0.99),
+                kept_busy ? "" : " (the tracker caught up before the last frame)");
+  }
 }
 
 void memory(double minutes) {

@@ -4,8 +4,12 @@
 
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <fstream>
 #include <thread>
 
 #include "persona/tracker/synth.h"
@@ -173,6 +177,44 @@ TEST(Runtime, VideoModeReportsAFrameOfAnotherSize) {
       << "a frame not after the last one";
   EXPECT_FALSE((*rt)->push_frame({grey.data(), 100, 320, 240, 0, PixelFormat::grey8}, 0.08)) << "a short buffer";
   EXPECT_FALSE((*rt)->push_audio(std::vector<float>(160), 16000, 1, 0.0)) << "video mode takes no audio";
+}
+
+double resident_mb() {
+  std::ifstream statm("/proc/self/statm");
+  long pages = 0, resident = 0;
+  statm >> pages >> resident;
+  return double(resident) * double(sysconf(_SC_PAGESIZE)) / (1024.0 * 1024.0);
+}
+
+// A soak: four minutes of speech through one runtime. What it holds does not grow with the stream (the
+// phones shown, the arrival times and the decoder's utterances are bounded): resident memory after the
+// fourth minute is within a few megabytes of after the first.
+TEST(Runtime, MemoryDoesNotGrowOverAStreamOfMinutes) {
+  auto rt = Runtime::create(audio_config());
+  ASSERT_TRUE(rt) << rt.error().describe();
+  std::vector<float> minute;
+  const char* lines[] = {"Bring the map to the old harbour before dark.", "Nobody told me the bridge was closed.",
+                         "We will meet again when the tide turns."};
+  for (int i = 0; minute.size() < std::size_t(60 * kSpeechRate); ++i) {
+    auto u = synth::synthesize(lines[i % 3], "slt", kSpeechRate);
+    ASSERT_TRUE(u) << u.error().describe();
+    minute.insert(minute.end(), u->samples.begin(), u->samples.end());
+    minute.insert(minute.end(), std::size_t(kSpeechRate / 4), 0.0f);
+  }
+  minute.resize(std::size_t(60 * kSpeechRate));
+  double t = 0.0, after_first = 0.0;
+  for (int m = 0; m < 4; ++m) {
+    for (std::size_t k = 0; k + 1600 <= minute.size(); k += 1600, t += 0.1)
+      ASSERT_TRUE((*rt)->push_audio({minute.data() + k, 1600}, kSpeechRate, 1, t));
+    ASSERT_TRUE((*rt)->wait_idle(300.0));
+    if (m == 0) after_first = resident_mb();
+  }
+  const double after_last = resident_mb();
+  std::printf("resident: %.1f MB after the first minute, %.1f MB after the fourth\n", after_first, after_last);
+  EXPECT_LT(after_last - after_first, 4.0) << "resident " << after_first << " MB after the first minute, "
+                                           << after_last << " MB after the fourth";
+  EXPECT_EQ((*rt)->stats().tracker_errors, 0u);
+  EXPECT_EQ((*rt)->stats().states_published, 4u * 60u * 30u - 4u) << "every frame but the look-ahead's";
 }
 
 TEST(Runtime, RefusesSettingsOutOfRange) {
