@@ -36,8 +36,13 @@ sanitize_skips="$(skipped_tests "$root/build-sanitize")"
 echo "persona: ThreadSanitizer build of the tests labelled 'tsan' (the runtime's threads)"
 cmake -S "$root" -B "$root/build-tsan" -G Ninja -DCMAKE_BUILD_TYPE=Debug \
   -DPERSONA_WERROR=ON -DPERSONA_TSAN=ON -DPERSONA_SANITIZE_ONLY=ON
-cmake --build "$root/build-tsan" --parallel "$jobs" --target persona_tsan_tests persona_reference_head_assets
-TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1 suppressions=$root/tests/runtime/tsan.supp" \
+cmake --build "$root/build-tsan" --parallel "$jobs" --target persona_tsan_tests
+# The runtime's data: the head and face model the main build generated, and the matrix M.
+mkdir -p "$root/build-tsan/data"
+ln -sf "$root/build/assets/reference_head.glb" "$root/build/assets/face_model.bin" \
+  "$root/assets/phoneme_map/phone_to_units.json" "$root/build-tsan/data/"
+PERSONA_DATA_DIR="$root/build-tsan/data" \
+  TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1 suppressions=$root/tests/runtime/tsan.supp" \
   ctest --test-dir "$root/build-tsan" --output-on-failure --parallel "$jobs" -L tsan --timeout 900 || status=$?
 tsan_skips="$(skipped_tests "$root/build-tsan")"
 

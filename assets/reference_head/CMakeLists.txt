@@ -8,8 +8,7 @@ target_link_libraries(persona_reference_head PUBLIC persona::core persona::asset
                       PRIVATE nlohmann_json::nlohmann_json)
 persona_target_defaults(persona_reference_head)
 
-# The ThreadSanitizer build needs it too: the runtime's tests load the head and its face model.
-if(NOT PERSONA_SANITIZE_ONLY OR PERSONA_TSAN)
+if(NOT PERSONA_SANITIZE_ONLY)
   add_executable(persona_reference_head_gen
     generator/main.cpp generator/geometry.cpp generator/landmarks.cpp generator/texture.cpp
     generator/shapes.cpp generator/identity.cpp generator/gltf_out.cpp)
