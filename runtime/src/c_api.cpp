@@ -7,7 +7,9 @@
 #include <cstring>
 #include <memory>
 #include <mutex>
+#include <span>
 #include <string>
+#include <type_traits>
 #include <unordered_map>
 
 #include <glm/gtc/type_ptr.hpp>
@@ -95,6 +97,22 @@ persona::runtime::Mode mode_of(persona_mode m) {
 }
 
 glm::mat4 matrix(const float* m) { return glm::make_mat4(m); }
+
+// Both sample types: the pointer and counts checked here, the rest by Runtime::push_audio.
+template <class Sample>
+persona_status push_audio(persona_runtime* handle, const char* function, const Sample* samples, size_t frames,
+                          int rate, int channels, double timestamp_s) {
+  return with_runtime(handle, function, [&](Runtime& rt) {
+    if (!samples && frames) return failed(PERSONA_ERROR_INVALID_ARGUMENT, std::string(function) + ": null samples");
+    if (channels < 1 || channels > 8 || frames > (std::size_t(1) << 28))
+      return failed(PERSONA_ERROR_INVALID_ARGUMENT, std::string(function) + ": absurd channel or frame count");
+    const std::span<const Sample> interleaved{samples, frames * std::size_t(channels)};
+    if constexpr (std::is_same_v<Sample, float>)
+      return from(rt.push_audio(interleaved, rate, channels, timestamp_s));
+    else
+      return from(rt.push_audio_s16(interleaved, rate, channels, timestamp_s));
+  });
+}
 
 }  // namespace
 
@@ -198,22 +216,12 @@ persona_status persona_destroy(persona_runtime* handle) {
 
 persona_status persona_push_audio_f32(persona_runtime* handle, const float* samples, size_t frames, int rate,
                                       int channels, double timestamp_s) {
-  return with_runtime(handle, "persona_push_audio_f32", [&](Runtime& rt) {
-    if (!samples && frames) return failed(PERSONA_ERROR_INVALID_ARGUMENT, "persona_push_audio_f32: null samples");
-    if (channels < 1 || channels > 8 || frames > (std::size_t(1) << 28))
-      return failed(PERSONA_ERROR_INVALID_ARGUMENT, "persona_push_audio_f32: absurd channel or frame count");
-    return from(rt.push_audio({samples, frames * std::size_t(channels)}, rate, channels, timestamp_s));
-  });
+  return push_audio(handle, "persona_push_audio_f32", samples, frames, rate, channels, timestamp_s);
 }
 
 persona_status persona_push_audio_s16(persona_runtime* handle, const int16_t* samples, size_t frames, int rate,
                                       int channels, double timestamp_s) {
-  return with_runtime(handle, "persona_push_audio_s16", [&](Runtime& rt) {
-    if (!samples && frames) return failed(PERSONA_ERROR_INVALID_ARGUMENT, "persona_push_audio_s16: null samples");
-    if (channels < 1 || channels > 8 || frames > (std::size_t(1) << 28))
-      return failed(PERSONA_ERROR_INVALID_ARGUMENT, "persona_push_audio_s16: absurd channel or frame count");
-    return from(rt.push_audio_s16({samples, frames * std::size_t(channels)}, rate, channels, timestamp_s));
-  });
+  return push_audio(handle, "persona_push_audio_s16", samples, frames, rate, channels, timestamp_s);
 }
 
 persona_status persona_push_video_frame(persona_runtime* handle, const uint8_t* pixels, size_t size, int width,

@@ -411,6 +411,8 @@ bool Runtime::Impl::frame_ready(const PendingFrame& frame, Clock::time_point now
 void Runtime::Impl::track_frame(PendingFrame& pending) {
   const VideoFrame& frame = pending.frame;
   if (!tracker) {
+    // create() takes the detector whether or not it succeeds: without it a second try would track in audio mode.
+    if (!detector) return report(Error{ErrorCode::internal, "the video tracker could not be made", "runtime"});
     auto t = face::Tracker::create(*face_model, std::move(detector), frame.width, frame.height);
     if (!t) return report(t.error());
     tracker.emplace(std::move(*t));
