@@ -240,6 +240,11 @@ persona_status persona_push_video_frame(persona_runtime* handle, const uint8_t* 
   });
 }
 
+persona_status persona_begin_line(persona_runtime* handle, const char* script) {
+  return with_runtime(handle, "persona_begin_line",
+                      [&](Runtime& rt) { return from(rt.begin_line(script ? std::string(script) : std::string())); });
+}
+
 persona_status persona_finish(persona_runtime* handle) {
   return with_runtime(handle, "persona_finish", [&](Runtime& rt) { return from(rt.finish()); });
 }

@@ -46,8 +46,10 @@ constexpr std::size_t kJointQueue = 16;
 constexpr double kShownPhones_s = 30.0;
 constexpr double kShownPhonesEvery_s = 0.1;  // ... updated this often (of audio)
 
+// Audio, or a new line in its place in the audio's order.
 struct AudioChunk {
   std::vector<float> samples;  // interleaved, the stream's rate and channels
+  std::optional<std::string> new_script;  // begin_line: the script of the audio after it
   double stream_start_s = 0.0;
   double stream_end_s = 0.0;
   Clock::time_point arrival;
@@ -167,6 +169,7 @@ Result<std::unique_ptr<Runtime>> Runtime::create(const RuntimeConfig& config) {
       sc.script = config.script;
       sc.lookahead_s = config.latency_budget_s - kProcessingMargin_s;
       sc.animation.fps = config.fps;
+      sc.solve_frames = config.mode == Mode::audio;  // joint mode reads the phoneme term alone
       auto stream = AudioStream::create(*impl->speech, *impl->map, sc);
       if (!stream) throw Exception(stream.error());
       impl->stream.emplace(std::move(*stream));
@@ -264,7 +267,7 @@ Result<void> Runtime::Impl::accept_audio(std::vector<float> samples, int rate, i
     } else {
       // A dropout: silence keeps the stream's clock on the host's.
       const auto silent = std::size_t(std::llround(offset * audio_rate));
-      AudioChunk gap{std::vector<float>(silent * std::size_t(audio_channels), 0.0f), audio_pushed_s,
+      AudioChunk gap{std::vector<float>(silent * std::size_t(audio_channels), 0.0f), std::nullopt, audio_pushed_s,
                      audio_pushed_s + double(silent) / audio_rate, Clock::now()};
       audio_pushed_s = gap.stream_end_s;
       stats.audio_seconds += double(silent) / audio_rate;
@@ -281,7 +284,7 @@ Result<void> Runtime::Impl::accept_audio(std::vector<float> samples, int rate, i
   stats.audio_chunks++;
   stats.audio_seconds += seconds;
   stats.idle = false;
-  audio.push_back(AudioChunk{std::move(samples), start, audio_pushed_s, Clock::now()});
+  audio.push_back(AudioChunk{std::move(samples), std::nullopt, start, audio_pushed_s, Clock::now()});
   input_ready.notify_one();
   return {};
 }
@@ -336,6 +339,21 @@ Result<void> Runtime::push_frame(const HostImage& image, double timestamp_s) {
   return {};
 }
 
+Result<void> Runtime::begin_line(std::string script) {
+  if (impl_->config.mode == Mode::video)
+    return Error{ErrorCode::unsupported, "video mode has no lines to speak", "begin_line"};
+  std::lock_guard lock(impl_->input_mutex);
+  if (impl_->stopping || impl_->ended) return Error{ErrorCode::invalid_argument, "the stream has finished", "begin_line"};
+  AudioChunk line;
+  line.new_script = std::move(script);
+  line.stream_start_s = line.stream_end_s = impl_->audio_pushed_s;
+  line.arrival = Clock::now();
+  impl_->audio.push_back(std::move(line));
+  impl_->stats.idle = false;
+  impl_->input_ready.notify_one();
+  return {};
+}
+
 Result<void> Runtime::finish() {
   std::lock_guard lock(impl_->input_mutex);
   if (impl_->stopping) return Error{ErrorCode::invalid_argument, "the runtime is stopping", "finish"};
@@ -371,7 +389,12 @@ void Runtime::Impl::publish(FaceState face, Clock::time_point arrival) {
 }
 
 void Runtime::Impl::consume_audio(AudioChunk& chunk) {
-  arrivals.push_back({chunk.stream_end_s, chunk.arrival});
+  if (chunk.new_script) {
+    if (auto ok = stream->set_script(*speech, *chunk.new_script); !ok) report(ok.error());
+    else log::info("runtime: a new line at {:.2f} s{}", chunk.stream_start_s, chunk.new_script->empty() ? "" : ", with a script");
+    return;
+  }
+  if (config.mode == Mode::audio) arrivals.push_back({chunk.stream_end_s, chunk.arrival});  // for the states' latency
   auto pushed = stream->push(chunk.samples, audio_rate, audio_channels);
   if (!pushed) report(pushed.error());
 }
@@ -381,23 +404,21 @@ void Runtime::Impl::publish_stream_frames() {
   if (end >= phones_updated_s + kShownPhonesEvery_s) {
     // Only what a display shows: the phones that end within kShownPhones_s of the audio's end.
     phones_updated_s = end;
-    std::vector<TimedPhone> recent;
-    const Alignment a = stream->alignment();
-    for (const TimedPhone& p : a.phones)
-      if (p.end >= end - kShownPhones_s) {
-        recent.push_back(p);
-        recent.back().start += origin.value_or(0.0);
-        recent.back().end += origin.value_or(0.0);
-      }
+    std::vector<TimedPhone> recent = stream->recent_phones(kShownPhones_s);
+    for (TimedPhone& p : recent) {
+      p.start += origin.value_or(0.0);
+      p.end += origin.value_or(0.0);
+    }
     std::lock_guard lock(phones_mutex);
     phones = std::move(recent);
   }
+  // Audio mode only: in joint mode the stream solves no frames (the video's do).
   for (FaceState& face : stream->take_frames()) {
     // The state's input is the sample at its time: the first chunk ending after it.
     while (arrivals.size() > 1 && arrivals.front().stream_end_s <= face.time_s) arrivals.pop_front();
     const Clock::time_point arrival = arrivals.empty() ? Clock::now() : arrivals.front().at;
     face.time_s += origin.value_or(0.0);
-    if (config.mode == Mode::audio) publish(std::move(face), arrival);
+    publish(std::move(face), arrival);
   }
 }
 

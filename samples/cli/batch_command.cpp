@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "command.h"
+#include "frames_output.h"
 #include "persona/core/log.h"
 #include "persona/tracker/audio.h"
 #include "persona/tracker/batch.h"
@@ -22,6 +23,7 @@ struct BatchOptions {
   std::string mode = "transcript";
   double fps = 30.0;
   std::string format = "json";
+  std::string avatar;
   bool resume = false;
   std::string shard = "1/1";
   std::vector<std::string> merge;
@@ -86,7 +88,14 @@ int run_batch(const BatchOptions& o) {
   config.jobs = o.jobs;
   config.mode = o.mode;
   config.fps = o.fps;
-  config.format = o.format;
+  // --format's name alone (batch has no --out whose extension could choose it).
+  auto chosen = choose_output(o.format, "", o.avatar);
+  if (!chosen) return fail_with(chosen.error());
+  config.frames_extension = chosen->format == OutputFormat::gltf ? "glb" : chosen->format == OutputFormat::json ? "json" : "csv";
+  config.write_frames = [choice = *chosen](const std::filesystem::path& file, const std::vector<FaceState>& frames,
+                                           double fps) {
+    return write_face_frames(choice.format, file.string(), frames, fps, choice.avatar);
+  };
   config.resume = o.resume;
   log::info("batch: {} of {} lines (shard {}) -> {}", selected.size(), manifest->lines.size(), o.shard, o.out_dir);
   Progress progress("batch: lines", selected.size(), 2.0);
@@ -109,7 +118,9 @@ PERSONA_COMMAND(
       sub.add_option("--mode", o->mode, "transcript (the manifest's scripts) or recognize")
           ->check(CLI::IsMember({"transcript", "recognize"}))->capture_default_str();
       sub.add_option("--fps", o->fps, "animation frame rate")->check(CLI::Range(1.0, 1000.0))->capture_default_str();
-      sub.add_option("--format", o->format, "animation file type")->check(CLI::IsMember({"json", "csv"}))->capture_default_str();
+      sub.add_option("--format", o->format, "animation file type: json, csv, arkit-csv (.csv) or gltf (.glb)")
+          ->check(CLI::IsMember(kOutputFormatNames))->capture_default_str();
+      sub.add_option("--avatar", o->avatar, "glTF avatar with ARKit-named targets for --format gltf; default: the reference head");
       sub.add_flag("--resume", o->resume, "skip lines whose outputs exist, are newer than their audio and came from the same script");
       sub.add_option("--shard", o->shard, "K/N: this machine's part of the manifest, balanced by duration")->capture_default_str();
       auto* merge = sub.add_option("--merge-reports", o->merge, "the shards' report.json files, merged into --out")->excludes(manifest);

@@ -7,8 +7,9 @@ target_include_directories(persona_imgui_backends SYSTEM PUBLIC /usr/include/img
 target_compile_definitions(persona_imgui_backends PUBLIC IMGUI_IMPL_VULKAN_NO_PROTOTYPES VK_NO_PROTOTYPES)
 target_link_libraries(persona_imgui_backends PUBLIC PkgConfig::IMGUI PkgConfig::GLFW Vulkan::Headers)
 
-add_executable(persona_viewer viewer.cpp vulkan_window.cpp)
+pkg_check_modules(PORTAUDIO REQUIRED IMPORTED_TARGET portaudio-2.0)
+add_executable(persona_viewer viewer.cpp vulkan_window.cpp sound.cpp)
 target_link_libraries(persona_viewer PRIVATE persona::runtime persona::synth persona::volk persona_imgui_backends
-                      PkgConfig::GLFW CLI11::CLI11)
+                      PkgConfig::GLFW PkgConfig::PORTAUDIO CLI11::CLI11)
 persona_target_defaults(persona_viewer)
 target_compile_options(persona_viewer PRIVATE -Wno-missing-field-initializers)  # Vulkan structs: {sType} and the rest zero

@@ -3,10 +3,12 @@
 // buffer; Dear ImGui draws the controls, the 52 weights and the phones as they play over it.
 //
 //   persona_viewer [--audio F.wav] [--text "..."] [--video F.mp4] [--mode audio|video|joint] [--avatar F.glb]
+//   persona_viewer --mic [--camera N] [--text "..."]      live: the microphone and/or camera N
 //
-// Playback feeds the runtime at real-time pace from a thread of its own, as a game's audio thread would;
-// scrubbing starts a new stream at the chosen time. --frames N runs N frames at a fixed step of one
-// frame's audio each (deterministic) and exits: the tests take --screenshot-at pictures that way.
+// Playback feeds the runtime at real-time pace from a thread of its own, as a game's audio thread would,
+// and plays the sound (PortAudio) as late as the face trails it; scrubbing starts a new stream at the
+// chosen time. --frames N runs N frames at a fixed step of one frame's audio each (deterministic, no
+// sound) and exits: the tests take --screenshot-at pictures that way. --seconds S ends a run after S s.
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -30,6 +32,7 @@
 #include "persona/tracker/audio.h"
 #include "persona/tracker/synth.h"
 #include "persona/tracker/video.h"
+#include "sound.h"
 #include "vulkan_window.h"
 
 namespace persona::viewer {
@@ -43,6 +46,10 @@ struct Options {
   std::string video;
   std::string mode;      // empty: joint with a video, else audio
   std::string avatar;
+  bool mic = false;      // live: the default audio input
+  int camera = -1;       // live: /dev/video<camera>
+  bool mute = false;
+  double seconds = 0.0;  // > 0: exit after this long
   int width = 1100, height = 720;
   int frames = 0;        // > 0: fixed-step run of this many frames, then exit
   std::vector<int> screenshot_at;
@@ -62,47 +69,92 @@ Result<AudioClip> input_audio(const Options& o) {
   return clip;
 }
 
-// One stream of the input into a runtime, from a start time: made again on every scrub and mode change.
-class Session {
+// Where the runtime's input comes from: a file (seekable, with an end) or live devices. Every start
+// makes a new runtime (a new stream) from the chosen position.
+class Input {
  public:
-  Session(const runtime::RuntimeConfig& config, const AudioClip& audio, std::vector<VideoFrame>* video)
-      : config_(config), audio_(audio), video_(video) {}
-  ~Session() { stop(); }
+  virtual ~Input() = default;
+  virtual Result<void> start(double position_s, bool playing) = 0;
+  virtual void stop() = 0;
+  virtual void step() = 0;                 // fixed-step runs: one frame's input, then wait (files)
+  virtual double duration() const = 0;     // 0: live, no end
+  virtual double position() const = 0;     // seconds of input fed
+  virtual bool playing() const = 0;
+  virtual std::string status() const { return {}; }
+  runtime::Runtime& runtime() { return *runtime_; }
 
-  Result<void> start(double position_s, bool playing) {
-    stop();
+ protected:
+  Result<void> remake(const runtime::RuntimeConfig& config) {
     runtime_.reset();
-    auto rt = runtime::Runtime::create(config_);
+    auto rt = runtime::Runtime::create(config);
     if (!rt) return rt.error();
     runtime_ = std::move(*rt);
+    return {};
+  }
+  std::unique_ptr<runtime::Runtime> runtime_;
+};
+
+// PortAudio, opened on first use (the fixed-step runs never touch it); null when it will not start.
+std::shared_ptr<SoundSystem> sound_system() {
+  static std::shared_ptr<SoundSystem> system = [] {
+    auto s = SoundSystem::open();
+    if (!s) log::warn("viewer: {}; no sound", s.error().describe());
+    return s ? *s : nullptr;
+  }();
+  return system;
+}
+
+// A file's audio (and video) fed at real-time pace from a thread of its own, as a game's audio thread
+// would, and played on the default output device `latency_budget_s` late, when its face shows.
+class FileInput final : public Input {
+ public:
+  FileInput(const runtime::RuntimeConfig& config, const AudioClip& audio, std::vector<VideoFrame>* video, bool sound)
+      : config_(config), audio_(audio), video_(video), sound_wanted_(sound) {}
+  ~FileInput() override { stop(); }
+
+  Result<void> start(double position_s, bool playing) override {
+    stop();
+    if (auto ok = remake(config_); !ok) return ok;
     position_ = std::clamp(position_s, 0.0, duration());
     next_sample_ = std::size_t(position_ * kSpeechRate);
     next_frame_ = 0;
     while (video_ && next_frame_ < video_->size() && (*video_)[next_frame_].time_s < position_) ++next_frame_;
     playing_ = playing;
-    if (playing) feeder_ = std::thread([this] { feed_live(); });
+    if (!playing) return {};
+    if (sound_wanted_ && config_.mode != runtime::Mode::video) {
+      if (auto system = sound_system()) {
+        auto out = SoundOutput::play(system, audio_.samples, kSpeechRate, next_sample_, config_.latency_budget_s);
+        if (out) {
+          sound_ = std::move(*out);
+        } else {
+          log::warn("viewer: {}; playing without sound", out.error().describe());
+          sound_wanted_ = false;  // once is enough
+        }
+      }
+    }
+    feeder_ = std::thread([this] { feed_live(); });
     return {};
   }
 
-  void stop() {
+  void stop() override {
     stopping_ = true;
     if (feeder_.joinable()) feeder_.join();
     stopping_ = false;
     playing_ = false;
+    sound_.reset();
   }
 
-  // Fixed step: one frame's input, then wait for the worker (deterministic pictures).
-  void step() {
+  void step() override {
     position_ = std::min(duration(), position_ + 1.0 / kFps);
     push_until(position_);
     if (position_ >= duration()) (void)runtime_->finish();
     (void)runtime_->wait_idle(30.0);
   }
 
-  double duration() const { return audio_.duration(); }
-  double position() const { return position_.load(); }
-  bool playing() const { return playing_; }
-  runtime::Runtime& runtime() { return *runtime_; }
+  double duration() const override { return audio_.duration(); }
+  double position() const override { return position_.load(); }
+  bool playing() const override { return playing_; }
+  std::string status() const override { return sound_ ? "sound on" : "no sound"; }
 
  private:
   void push_until(double t) {
@@ -137,10 +189,104 @@ class Session {
   runtime::RuntimeConfig config_;
   const AudioClip& audio_;
   std::vector<VideoFrame>* video_;
-  std::unique_ptr<runtime::Runtime> runtime_;
+  bool sound_wanted_;
+  std::unique_ptr<SoundOutput> sound_;
   std::atomic<double> position_{0.0};
   std::size_t next_sample_ = 0, next_frame_ = 0;
   std::thread feeder_;
+  std::atomic<bool> stopping_{false};
+  bool playing_ = false;
+};
+
+// The microphone and/or a camera, timestamped on one clock from the start: audio by its sample count,
+// frames by their arrival. Pause closes the devices; play opens them again on a new stream.
+class LiveInput final : public Input {
+ public:
+  LiveInput(const runtime::RuntimeConfig& config, bool mic, int camera) : config_(config), mic_(mic), camera_(camera) {}
+  ~LiveInput() override { stop(); }
+
+  Result<void> start(double, bool playing) override {
+    stop();
+    if (auto ok = remake(config_); !ok) return ok;
+    position_ = 0.0;
+    if (!playing) return {};
+    if (mic_) {
+      auto system = sound_system();
+      if (!system) return Error{ErrorCode::device, "PortAudio would not start", "--mic"};
+      auto m = Microphone::open(system, kSpeechRate);
+      if (!m) return m.error();
+      microphone_ = std::move(*m);
+    }
+    if (camera_ >= 0) {
+      auto c = open_camera(camera_);
+      if (!c) return c.error();
+      camera_source_ = std::move(*c);
+    }
+    t0_ = Clock::now();
+    playing_ = true;
+    if (microphone_) audio_thread_ = std::thread([this] { feed_audio(); });
+    if (camera_source_) video_thread_ = std::thread([this] { feed_video(); });
+    return {};
+  }
+
+  void stop() override {
+    stopping_ = true;
+    if (audio_thread_.joinable()) audio_thread_.join();
+    if (video_thread_.joinable()) video_thread_.join();
+    stopping_ = false;
+    playing_ = false;
+    microphone_.reset();
+    camera_source_.reset();
+  }
+
+  void step() override {}
+  double duration() const override { return 0.0; }
+  double position() const override { return position_.load(); }
+  bool playing() const override { return playing_; }
+  std::string status() const override {
+    return microphone_ ? fmt::format("mic: {} samples dropped", microphone_->dropped()) : std::string();
+  }
+
+ private:
+  double now() const { return std::chrono::duration<double>(Clock::now() - t0_).count(); }
+
+  void feed_audio() {
+    std::size_t taken = 0;
+    while (!stopping_) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+      // No more than the wall clock allows (and a tenth of a second of slack for the device's clock).
+      const auto allowed = std::size_t((now() + 0.1) * kSpeechRate);
+      const std::vector<float> samples = microphone_->take(allowed > taken ? allowed - taken : 0);
+      if (samples.empty()) continue;
+      if (auto ok = runtime_->push_audio(samples, kSpeechRate, 1, double(taken) / kSpeechRate); !ok)
+        log::warn("viewer: {}", ok.error().describe());
+      taken += samples.size();
+      position_ = double(taken) / kSpeechRate;
+    }
+  }
+
+  void feed_video() {
+    while (!stopping_) {
+      auto frame = camera_source_->next();
+      if (!frame || !*frame) {
+        if (!frame) log::error("viewer: {}", frame.error().describe());
+        return;
+      }
+      const VideoFrame& f = **frame;
+      const double t = now();
+      (void)runtime_->push_frame({f.rgb.data(), f.rgb.size(), f.width, f.height, 0, PixelFormat::rgb8}, t);
+      if (!microphone_) position_ = t;
+    }
+  }
+
+  runtime::RuntimeConfig config_;
+  bool mic_;
+  int camera_;
+  std::unique_ptr<Microphone> microphone_;
+  std::unique_ptr<FrameSource> camera_source_;
+  Clock::time_point t0_;
+  std::atomic<double> position_{0.0};
+  std::thread audio_thread_, video_thread_;
   std::atomic<bool> stopping_{false};
   bool playing_ = false;
 };
@@ -195,11 +341,17 @@ Result<void> write_screenshot(const std::string& path, const std::vector<std::ui
 }
 
 int run(const Options& o) {
-  auto audio = input_audio(o);
-  if (!audio) {
-    log::error("{}", audio.error().describe());
-    return 3;
+  const bool live = o.mic || o.camera >= 0;
+  AudioClip file_audio;
+  if (!live) {
+    auto audio = input_audio(o);
+    if (!audio) {
+      log::error("{}", audio.error().describe());
+      return 3;
+    }
+    file_audio = std::move(*audio);
   }
+  const AudioClip* audio = &file_audio;
   std::vector<VideoFrame> video;
   if (!o.video.empty()) {
     auto source = open_video_file(o.video);
@@ -226,20 +378,28 @@ int run(const Options& o) {
   VulkanWindow& w = **window;
 
   runtime::RuntimeConfig config;
-  config.mode = o.mode == "video" ? runtime::Mode::video
-                : o.mode == "joint" || (o.mode.empty() && !video.empty()) ? runtime::Mode::joint
-                                                                          : runtime::Mode::audio;
-  config.script = o.text.empty() && o.audio.empty() ? kDefaultLine : o.text;
+  const bool has_video = !video.empty() || o.camera >= 0, has_audio = !live || o.mic;
+  config.mode = o.mode == "video"                                  ? runtime::Mode::video
+                : o.mode == "audio"                                ? runtime::Mode::audio
+                : o.mode == "joint" || (has_video && has_audio)    ? runtime::Mode::joint
+                : has_video                                        ? runtime::Mode::video
+                                                                   : runtime::Mode::audio;
+  config.script = o.text.empty() && o.audio.empty() && !live ? kDefaultLine : o.text;
   config.rendering = runtime::Rendering::host_device;
   config.host = w.host_device();
   config.data.avatar = o.avatar;
-  if (config.mode != runtime::Mode::audio && video.empty()) {
-    log::error("video and joint modes need --video");
+  if (config.mode != runtime::Mode::audio && !has_video) {
+    log::error("video and joint modes need --video or --camera");
+    return 2;
+  }
+  if (config.mode != runtime::Mode::video && !has_audio) {
+    log::error("audio and joint modes need speech: --mic, or a file");
     return 2;
   }
 
   IMGUI_CHECKVERSION();
   ImGui::CreateContext();
+  ImGui::GetIO().IniFilename = nullptr;  // the panel is placed on every start; no imgui.ini in the working folder
   ImGui::StyleColorsDark();
   ImGui_ImplGlfw_InitForVulkan(w.window(), true);
   VkInstance instance = w.instance();
@@ -267,17 +427,24 @@ int run(const Options& o) {
 
   int status = 0;
   {
-    auto session = std::make_unique<Session>(config, *audio, video.empty() ? nullptr : &video);
+    const auto make_input = [&]() -> std::unique_ptr<Input> {
+      if (live) return std::make_unique<LiveInput>(config, o.mic, o.camera);
+      return std::make_unique<FileInput>(config, *audio, video.empty() ? nullptr : &video, !o.mute);
+    };
+    auto session = make_input();
     const bool fixed_step = o.frames > 0;
     if (auto ok = session->start(0.0, !fixed_step); !ok) {
       log::error("{}", ok.error().describe());
-      status = 1;
+      // A device that is not there is the input's fault (as a missing file), not the viewer's.
+      status = ok.error().code == ErrorCode::not_found || ok.error().code == ErrorCode::device ? 3 : 1;
     }
+    const auto began_at = Clock::now();
     const std::set<int> shots(o.screenshot_at.begin(), o.screenshot_at.end());
     float yaw = 0.0f, pitch = 0.0f;
     int mode_index = int(config.mode);
     for (int frame = 0; status == 0 && !glfwWindowShouldClose(w.window()); ++frame) {
       if (fixed_step && frame >= o.frames) break;
+      if (o.seconds > 0 && std::chrono::duration<double>(Clock::now() - began_at).count() >= o.seconds) break;
       glfwPollEvents();
       if (fixed_step) session->step();
       ImGui_ImplVulkan_NewFrame();
@@ -299,12 +466,16 @@ int run(const Options& o) {
         else restart = true;
       }
       ImGui::SameLine();
-      if (ImGui::SliderFloat("s", &position, 0.0f, float(session->duration()), "%.2f")) restart = true;
       const char* modes[] = {"audio", "video", "joint"};
-      if (ImGui::Combo("mode", &mode_index, modes, video.empty() ? 1 : 3)) {
-        config.mode = runtime::Mode(mode_index);
-        session = std::make_unique<Session>(config, *audio, video.empty() ? nullptr : &video);
-        restart = true;
+      if (session->duration() > 0.0) {
+        if (ImGui::SliderFloat("s", &position, 0.0f, float(session->duration()), "%.2f")) restart = true;
+        if (ImGui::Combo("mode", &mode_index, modes, video.empty() ? 1 : 3)) {
+          config.mode = runtime::Mode(mode_index);
+          session = make_input();
+          restart = true;
+        }
+      } else {
+        ImGui::Text("live, %s mode: %.1f s", modes[mode_index], position);
       }
       if (restart) {
         if (auto ok = session->start(position, !fixed_step); !ok) {
@@ -320,6 +491,7 @@ int run(const Options& o) {
       const auto stats = session->runtime().stats();
       ImGui::Text("states %llu   latency %.0f ms   errors %llu", static_cast<unsigned long long>(stats.states_published),
                   state ? state->latency_s * 1000.0 : 0.0, static_cast<unsigned long long>(stats.tracker_errors));
+      if (const std::string st = session->status(); !st.empty()) ImGui::TextUnformatted(st.c_str());
       if (auto e = session->runtime().tracker_error()) ImGui::TextWrapped("last error: %s", e->describe().c_str());
       phones_panel(session->runtime(), state ? state->face.time_s : 0.0);
       weights_panel(state);
@@ -369,6 +541,9 @@ int run(const Options& o) {
         }
       }
     }
+    log::info("viewer: {} face states, {} tracker errors", session->runtime().stats().states_published,
+              session->runtime().stats().tracker_errors);
+    session.reset();  // the feeders stop before the window goes
     w.wait_idle();
   }
   ImGui_ImplVulkan_Shutdown();
@@ -392,6 +567,10 @@ int main(int argc, char** argv) {
   app.add_option("--video", o.video, "a face video for the video and joint modes");
   app.add_option("--mode", o.mode, "audio, video or joint (default: joint with --video, else audio)")
       ->check(CLI::IsMember({"audio", "video", "joint"}));
+  app.add_flag("--mic", o.mic, "live: speech from the default audio input (PortAudio)");
+  app.add_option("--camera", o.camera, "live: face video from camera N (/dev/videoN)")->check(CLI::NonNegativeNumber);
+  app.add_flag("--mute", o.mute, "do not play the file's sound");
+  app.add_option("--seconds", o.seconds, "exit after this many seconds")->check(CLI::NonNegativeNumber);
   app.add_option("--avatar", o.avatar, "glTF avatar with ARKit-named morph targets (default: the reference head)");
   app.add_option("--width", o.width, "window width")->capture_default_str();
   app.add_option("--height", o.height, "window height")->capture_default_str();
@@ -400,5 +579,13 @@ int main(int argc, char** argv) {
   app.add_option("--screenshot-prefix", o.screenshot_prefix, "screenshots go to PREFIX_<frame>.png")
       ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
+  if (o.frames > 0 && (o.mic || o.camera >= 0)) {
+    std::fprintf(stderr, "--frames steps through a file; live input (--mic, --camera) runs in real time\n");
+    return 2;
+  }
+  if ((o.mic || o.camera >= 0) && (!o.video.empty() || !o.audio.empty())) {
+    std::fprintf(stderr, "--audio and --video are files; live input takes --mic and --camera\n");
+    return 2;
+  }
   return persona::viewer::run(o);
 }

@@ -77,6 +77,7 @@ TEST(CApi, RefusesNullsBadHandlesAndAbsurdSizes) {
   EXPECT_EQ(persona_push_video_frame(rt, nullptr, 0, 0, 0, 0, PERSONA_PIXELS_RGB8, 0.0), PERSONA_ERROR_UNSUPPORTED)
       << "audio mode";
   EXPECT_EQ(persona_wait_idle(rt, -1.0), PERSONA_ERROR_INVALID_ARGUMENT);
+  EXPECT_EQ(persona_begin_line(rt, nullptr), PERSONA_OK) << "a new line without a script: phones decoded freely";
   persona_status status = PERSONA_ERROR_INTERNAL;
   char message[8];
   EXPECT_EQ(persona_get_tracker_error(rt, &status, nullptr, 8), PERSONA_ERROR_INVALID_ARGUMENT);
@@ -94,6 +95,7 @@ TEST(CApi, RefusesNullsBadHandlesAndAbsurdSizes) {
   EXPECT_EQ(persona_push_audio_f32(rt, samples.data(), 160, 16000, 1, 1.01), PERSONA_ERROR_INVALID_HANDLE)
       << "pushing after destroy";
   EXPECT_EQ(persona_get_face(rt, &face), PERSONA_ERROR_INVALID_HANDLE);
+  EXPECT_EQ(persona_begin_line(rt, "A new line."), PERSONA_ERROR_INVALID_HANDLE);
   EXPECT_EQ(persona_destroy(rt), PERSONA_ERROR_INVALID_HANDLE) << "destroyed twice";
 }
 
@@ -134,6 +136,7 @@ TEST(CApi, ALineInTenMillisecondChunksGivesFaceStates) {
   EXPECT_EQ(stats.tracker_errors, 0u);
   EXPECT_EQ(persona_push_audio_s16(rt, pcm.data(), 1, 44100, 2, 100.0), PERSONA_ERROR_INVALID_ARGUMENT)
       << "after the end of the stream";
+  EXPECT_EQ(persona_begin_line(rt, "Close it again."), PERSONA_ERROR_INVALID_ARGUMENT) << "a new line after the end";
   ASSERT_EQ(persona_destroy(rt), PERSONA_OK);
 }
 

@@ -217,6 +217,72 @@ TEST(Runtime, MemoryDoesNotGrowOverAStreamOfMinutes) {
   EXPECT_EQ((*rt)->stats().states_published, 4u * 60u * 30u - 4u) << "every frame but the look-ahead's";
 }
 
+// Phones (SIL aside) of `phones` that start in [from, to).
+std::vector<std::string> spoken(const std::vector<TimedPhone>& phones, double from, double to) {
+  std::vector<std::string> out;
+  for (const auto& p : phones)
+    if (p.phone != "SIL" && p.start >= from && p.start < to) out.push_back(p.phone);
+  return out;
+}
+
+// Edits (insertions, deletions, substitutions) from `a` to `b`.
+std::size_t edits(const std::vector<std::string>& a, const std::vector<std::string>& b) {
+  std::vector<std::size_t> row(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    std::size_t diag = row[0];
+    row[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      const std::size_t up = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      diag = up;
+    }
+  }
+  return row[b.size()];
+}
+
+TEST(Runtime, ANewLineOnTheLiveStreamFollowsItsScript) {
+  RuntimeConfig c = audio_config();
+  c.script = "Bring the map to the old harbour before dark.";
+  auto rt = Runtime::create(c);
+  ASSERT_TRUE(rt) << rt.error().describe();
+  auto second = synth::synthesize("Wait here until the rain stops.", "slt", 48000);
+  ASSERT_TRUE(second) << second.error().describe();
+  double t = kOrigin;
+  auto push = [&](const std::vector<float>& mono) {
+    const auto pcm = stereo_s16(mono);
+    for (std::size_t f = 0; f < mono.size(); f += 480) {
+      const std::size_t n = std::min<std::size_t>(480, mono.size() - f);
+      ASSERT_TRUE((*rt)->push_audio_s16({pcm.data() + 2 * f, 2 * n}, 48000, 2, t));
+      t += double(n) / 48000.0;
+    }
+  };
+  push(line().samples);
+  push(std::vector<float>(48000 * 6 / 10, 0.0f));
+  const double second_at = t - kOrigin;
+  ASSERT_TRUE((*rt)->begin_line("... !!!")) << "queued; the worker finds nothing to pronounce";
+  ASSERT_TRUE((*rt)->begin_line("Wait here until the rain stops."));
+  push(second->samples);
+  ASSERT_TRUE((*rt)->finish());
+  ASSERT_TRUE((*rt)->wait_idle(30.0));
+  const auto error = (*rt)->tracker_error();
+  ASSERT_TRUE(error) << "the unpronounceable script is reported";
+  EXPECT_EQ(error->code, ErrorCode::invalid_argument);
+  EXPECT_EQ((*rt)->stats().tracker_errors, 1u);
+  const auto phones = (*rt)->recent_phones(30.0);
+  std::vector<TimedPhone> truth;
+  for (const auto& p : second->phones) truth.push_back({p.phone, p.start + second_at, p.end + second_at});
+  const auto heard = spoken(phones, kOrigin + second_at - 0.3, 1e9);
+  const auto want = spoken(truth, second_at, 1e9);
+  const double per = double(edits(want, heard)) / double(want.size());
+  std::printf("second line: %zu phones heard, %zu in the truth, PER %.1f%%\n", heard.size(), want.size(), 100 * per);
+  // On its script the second line's phones are the script's (phone decoding would give ~30-40%).
+  EXPECT_LT(per, 0.1);
+  EXPECT_EQ((*rt)->stats().states_published, std::size_t(std::ceil((t - kOrigin) * 30.0 - 1e-9)))
+      << "one state per frame across both lines";
+  EXPECT_EQ((*rt)->begin_line("too late").error().code, ErrorCode::invalid_argument) << "after finish()";
+}
+
 TEST(Runtime, RefusesSettingsOutOfRange) {
   RuntimeConfig c = audio_config();
   c.fps = 0;

@@ -191,27 +191,31 @@ std::vector<std::size_t> shard_lines(const std::vector<ManifestLine>& lines, con
   return mine;
 }
 
-Result<void> write_atomically(const fs::path& file, std::string_view bytes) {
+Result<void> replace_atomically(const fs::path& file, const std::function<Result<void>(const fs::path&)>& write) {
   static std::atomic<unsigned long> counter{0};
   const fs::path tmp = file.parent_path() / fmt::format(".{}.tmp-{}-{}", file.filename().string(), ::getpid(), counter++);
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) return Error{ErrorCode::io, "cannot write", tmp.string()};
-    out.write(bytes.data(), std::streamsize(bytes.size()));
-    out.flush();
-    if (!out) {
-      std::error_code ec;
-      fs::remove(tmp, ec);
-      return Error{ErrorCode::io, "short write (disk full?)", tmp.string()};
-    }
-  }
   std::error_code ec;
+  if (auto w = write(tmp); !w) {
+    fs::remove(tmp, ec);
+    return w.error();
+  }
   fs::rename(tmp, file, ec);
   if (ec) {
     fs::remove(tmp, ec);
     return Error{ErrorCode::io, "cannot rename into place: " + ec.message(), file.string()};
   }
   return {};
+}
+
+Result<void> write_atomically(const fs::path& file, std::string_view bytes) {
+  return replace_atomically(file, [&](const fs::path& tmp) -> Result<void> {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    if (!out) return Error{ErrorCode::io, "cannot write", tmp.string()};
+    out.write(bytes.data(), std::streamsize(bytes.size()));
+    out.flush();
+    if (!out) return Error{ErrorCode::io, "short write (disk full?)", tmp.string()};
+    return {};
+  });
 }
 
 namespace {
@@ -232,7 +236,7 @@ LineResult process_line(const ManifestLine& line, const BatchConfig& config,
   if (!line.problem.empty()) return done(LineStatus::error, line.problem);
   if (config.mode == "transcript" && line.script.empty()) return done(LineStatus::error, "the script is empty");
   const fs::path alignment_file = config.out_dir / (line.id + ".alignment.json");
-  const fs::path frames_file = config.out_dir / (line.id + "." + config.format);
+  const fs::path frames_file = config.out_dir / (line.id + "." + config.frames_extension);
   const std::string script = config.mode == "transcript" ? line.script : std::string();
   if (config.resume && newer(alignment_file, line.audio) && newer(frames_file, line.audio)) {
     const auto made_from = read_provenance(alignment_file);
@@ -276,13 +280,15 @@ LineResult process_line(const ManifestLine& line, const BatchConfig& config,
     animation_config.fps = config.fps;
     auto frames = animation::animate_speech(*alignment, map, animation_config, clip->samples, clip->sample_rate);
     if (!frames) return done(LineStatus::error, frames.error().describe());
-    const std::string frames_text = config.format == "csv" ? animation::frames_to_csv(*frames)
-                                                           : animation::frames_to_json(*frames, config.fps);
     nlohmann::json aligned = animation::alignment_to_json(*alignment);
     aligned["batch"] = {{"script", script}, {"mode", config.mode}, {"status", to_string(status)}};
     // The animation first, the alignment (which --resume reads) last: a run killed between the two
     // leaves no alignment that vouches for a missing or older animation.
-    if (auto w = write_atomically(frames_file, frames_text); !w) return done(LineStatus::error, w.error().describe());
+    const auto write_frames = [&](const fs::path& tmp) -> Result<void> {
+      if (config.write_frames) return config.write_frames(tmp, *frames, config.fps);
+      return animation::write_text_file(tmp.string(), animation::frames_to_json(*frames, config.fps));
+    };
+    if (auto w = replace_atomically(frames_file, write_frames); !w) return done(LineStatus::error, w.error().describe());
     if (auto w = write_atomically(alignment_file, aligned.dump(2) + "\n"); !w)
       return done(LineStatus::error, w.error().describe());
     r.outputs = {alignment_file.string(), frames_file.string()};
@@ -300,8 +306,8 @@ Result<BatchReport> run_batch(const Manifest& manifest, const std::vector<std::s
   const auto t0 = Clock::now();
   if (config.mode != "transcript" && config.mode != "recognize")
     return Error{ErrorCode::invalid_argument, "mode '" + config.mode + "' (transcript or recognize)", "batch"};
-  if (config.format != "json" && config.format != "csv")
-    return Error{ErrorCode::invalid_argument, "format '" + config.format + "' (json or csv)", "batch"};
+  if (config.frames_extension.empty() || config.frames_extension.find('/') != std::string::npos)
+    return Error{ErrorCode::invalid_argument, "the animation's file extension '" + config.frames_extension + "'", "batch"};
   if (!(config.fps >= 1.0 && config.fps <= 1000.0))
     return Error{ErrorCode::invalid_argument, "fps must be in [1, 1000]", "batch"};
   for (std::size_t i : selected)

@@ -4,7 +4,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iterator>
 #include <limits>
+#include <vector>
 
 namespace persona::speech {
 namespace {
@@ -83,9 +85,12 @@ Result<face::PhonemeTarget> StreamFrames::phoneme_target(double time_s, double a
                              p.closure, p.rest};
 }
 
-std::vector<TimedPhone> StreamFrames::phones() const {
+std::vector<TimedPhone> StreamFrames::phones(double from_s) const {
   std::vector<TimedPhone> out;
-  double t = 0.0;
+  // The firm phones before from_s are skipped unread (a display polls this over a long stream).
+  auto first = std::lower_bound(firm_.begin(), firm_.end(), from_s,
+                                [](const TimedPhone& p, double t) { return p.end < t; });
+  double t = first == firm_.begin() ? 0.0 : std::prev(first)->end;
   auto add = [&](const TimedPhone& p) {
     const double start = std::max(p.start, t);
     if (p.end <= start) return;
@@ -94,8 +99,9 @@ std::vector<TimedPhone> StreamFrames::phones() const {
     else out.push_back({p.phone, start, p.end});
     t = p.end;
   };
-  for (const TimedPhone& p : firm_) add(p);
+  for (auto p = first; p != firm_.end(); ++p) add(*p);
   for (const TimedPhone& p : tentative_) add(p);
+  std::erase_if(out, [&](const TimedPhone& p) { return p.end < from_s; });
   return out;
 }
 

@@ -30,8 +30,8 @@ class StreamFrames {
   Result<std::vector<FaceState>> advance(double audio_end_s, bool finished);
   // The phoneme term at time_s from the phones as they stand (the caller checks the look-ahead).
   Result<face::PhonemeTarget> phoneme_target(double time_s, double audio_end_s, bool finished) const;
-  // Firm and tentative phones, silence filled in from 0.
-  std::vector<TimedPhone> phones() const;
+  // Firm and tentative phones, silence filled in from 0; those that end at or after `from_s` alone.
+  std::vector<TimedPhone> phones(double from_s = 0.0) const;
   double firm_end() const { return firm_end_; }
 
  private:

@@ -68,6 +68,8 @@ struct AudioStream::Impl {
   std::vector<PathSegment> path() const;
   void decode(const std::vector<float>& mono16);
   bool cut_if_due(bool at_end);
+  void cut_here();
+  void advance_frames(bool finishing);
   std::vector<TimedPhone> timed(const std::vector<PathSegment>& segs, int end_frame) const;
   void resample(const float* mono, std::size_t n, bool flush);
 };
@@ -228,6 +230,31 @@ bool AudioStream::Impl::cut_if_due(bool at_end) {
   return true;
 }
 
+// Ends the utterance where the audio has reached (a new line): all of its path becomes firm. The
+// next start_utterance() decodes what is left of a PocketSphinx frame.
+void AudioStream::Impl::cut_here() {
+  const int n_frames = static_cast<int>(utt_pcm.size() / kSamplesPerFrame);
+  std::vector<PathSegment> segs = path();
+  ps_end_utt(ps());
+  if (auto final_path = path(); !final_path.empty()) segs = std::move(final_path);
+  std::vector<TimedPhone> firm = timed(segs, n_frames);
+  const double cut_s = seconds(utt_begin) + boundary_offset_s + n_frames * kFrame;
+  firm.push_back({"SIL", firm.empty() ? cut_s : firm.back().end, cut_s});
+  frames->add_firm(firm);
+  frames->set_tentative({});
+  const std::size_t cut_samples = static_cast<std::size_t>(n_frames) * kSamplesPerFrame;
+  utt_pcm.erase(utt_pcm.begin(), utt_pcm.begin() + static_cast<std::ptrdiff_t>(cut_samples));
+  utt_begin += cut_samples;
+}
+
+// The frames due now (none when the caller does not take them).
+void AudioStream::Impl::advance_frames(bool finishing) {
+  if (!config.solve_frames) return;
+  auto due = frames->advance(seconds(samples), finishing);
+  if (!due) throw Exception(due.error());
+  pending.insert(pending.end(), due->begin(), due->end());
+}
+
 void AudioStream::Impl::decode(const std::vector<float>& mono16) {
   if (mono16.empty()) return;
   std::vector<int16_t> pcm(mono16.size());
@@ -343,9 +370,7 @@ Result<void> AudioStream::push(std::span<const float> interleaved, int rate, int
     s.input_frames += n;
     s.resample(mono.data(), n, false);
     s.decode(s.resampled);
-    auto due = s.frames->advance(s.seconds(s.samples), false);
-    if (!due) throw Exception(due.error());
-    s.pending.insert(s.pending.end(), due->begin(), due->end());
+    s.advance_frames(false);
   });
 }
 
@@ -366,9 +391,7 @@ Result<void> AudioStream::finish() {
     }
     s.decode(s.resampled);
     s.cut_if_due(true);
-    auto due = s.frames->advance(s.seconds(s.samples), true);
-    if (!due) throw Exception(due.error());
-    s.pending.insert(s.pending.end(), due->begin(), due->end());
+    s.advance_frames(true);
   });
 }
 
@@ -390,6 +413,34 @@ Alignment AudioStream::alignment() const {
   Alignment a;
   a.phones = impl_->frames->phones();
   return a;
+}
+
+std::vector<TimedPhone> AudioStream::recent_phones(double seconds) const {
+  return impl_->frames->phones(audio_seconds() - std::max(0.0, seconds));
+}
+
+Result<void> AudioStream::set_script(SpeechEngine& speech, const std::string& script) {
+  Impl& s = *impl_;
+  if (s.finished) return Error{ErrorCode::invalid_argument, "the stream is finished", "streaming"};
+  return capture([&] {
+    // The utterance ends first: PocketSphinx takes new words into its dictionary between utterances.
+    s.cut_here();
+    std::vector<ScriptWord> words;
+    std::optional<Error> refused;
+    if (!script.empty()) {
+      words = speech.impl_->prepare(*s.decoders, normalize_text(script), nullptr);
+      if (words.empty()) refused = Error{ErrorCode::invalid_argument, "no word of the script can be pronounced", "streaming"};
+    }
+    if (!refused) {
+      s.script = std::move(words);
+      s.next_word = 0;
+      s.config.script = script;
+    }
+    s.start_utterance();
+    if (!s.utt_pcm.empty() && ps_process_raw(s.ps(), s.utt_pcm.data(), s.utt_pcm.size(), FALSE, FALSE) < 0)
+      fail(ErrorCode::internal, "PocketSphinx failed on the audio", "streaming");
+    if (refused) throw Exception(*refused);
+  });
 }
 
 }  // namespace persona

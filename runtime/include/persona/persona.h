@@ -157,6 +157,10 @@ PERSONA_API persona_status persona_push_audio_s16(persona_runtime* runtime, cons
 PERSONA_API persona_status persona_push_video_frame(persona_runtime* runtime, const uint8_t* pixels, size_t size,
                                                     int width, int height, size_t stride,
                                                     persona_pixel_format format, double timestamp_s);
+/* A new line on the live stream: the audio pushed after this call follows `script` (UTF-8; NULL or "":
+ * phones decoded freely). Call it in the pause between lines. A script with no word to pronounce is
+ * reported by persona_get_tracker_error and the line before goes on. Any thread. */
+PERSONA_API persona_status persona_begin_line(persona_runtime* runtime, const char* script);
 /* The end of the stream: the last frames are made (the mouth comes to rest). Later pushes are refused. */
 PERSONA_API persona_status persona_finish(persona_runtime* runtime);
 /* Waits until everything pushed so far is consumed, at most `timeout_s`: PERSONA_NOT_READY on timeout. */

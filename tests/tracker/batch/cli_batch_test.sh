@@ -1,6 +1,7 @@
 #!/bin/sh
 # persona batch through the CLI: exit code 1 when a line fails (its report says which), 0 when every
-# line succeeds (and on a resumed run), 2 for a bad shard, 3 for a missing manifest; the report files.
+# line succeeds (and on a resumed run), 2 for a bad shard, 3 for a missing manifest or avatar; the report
+# files; the animation in each of --format's types.
 persona="$1"
 dir="$2"
 rm -rf "$dir" && mkdir -p "$dir" || exit 1
@@ -13,6 +14,14 @@ test -s "$dir/good/a.csv" && test -s "$dir/good/a.alignment.json" && test -s "$d
 "$persona" batch --manifest "$dir/good.tsv" --out-dir "$dir/good" --format csv --resume > "$dir/resume.txt" \
   || { echo "resume: exit $?"; exit 1; }
 grep -q '| skipped | 1 |' "$dir/resume.txt" || { cat "$dir/resume.txt"; echo "not skipped"; exit 1; }
+# The animate/track exports: a glTF animation of the reference head (a binary glTF: "glTF" magic), and
+# Live Link Face's CSV (its Timecode column first).
+"$persona" batch --manifest "$dir/good.tsv" --out-dir "$dir/gltf" --format gltf || { echo "gltf: exit $?"; exit 1; }
+test "$(head -c 4 "$dir/gltf/a.glb")" = "glTF" || { echo "a.glb is not a binary glTF"; exit 1; }
+"$persona" batch --manifest "$dir/good.tsv" --out-dir "$dir/arkit" --format arkit-csv || { echo "arkit-csv: exit $?"; exit 1; }
+head -c 8 "$dir/arkit/a.csv" | grep -q '^Timecode' || { head -2 "$dir/arkit/a.csv"; echo "not Live Link Face's columns"; exit 1; }
+"$persona" batch --manifest "$dir/good.tsv" --out-dir "$dir/x" --format gltf --avatar "$dir/none.glb"; rc=$?
+test $rc -eq 3 || { echo "a missing avatar: exit $rc, not 3"; exit 1; }
 "$persona" batch --manifest "$dir/broken.tsv" --out-dir "$dir/broken"; rc=$?
 test $rc -eq 1 || { echo "broken manifest: exit $rc, not 1"; exit 1; }
 grep -q '"status": "error"' "$dir/broken/report.json" || { echo "no error in the report"; exit 1; }

@@ -305,6 +305,58 @@ TEST(AudioStream, SpeechPastTheScriptIsDecodedPhoneByPhone) {
   EXPECT_LT(second.per(), 0.35);
 }
 
+TEST(AudioStream, ANewLineFollowsItsOwnScript) {
+  // Two lines with a pause between; the stream starts on the first's script and is told of the
+  // second in the pause. Without the change, the second line would be phone-decoded (29% PER above).
+  const auto a = test::speak(kSentences[0]), b = test::speak(kSentences[2]);
+  const double second_at = double(a.samples.size()) / a.rate + 0.6;
+  StreamingConfig config;
+  config.script = kSentences[0];
+  auto st = AudioStream::create(test::default_engine(), phoneme_map(), config);
+  ASSERT_TRUE(st);
+  std::size_t frames = 0;
+  auto push = [&](const std::vector<float>& samples) {
+    for (std::size_t i = 0; i < samples.size(); i += 160) {
+      const std::size_t n = std::min<std::size_t>(160, samples.size() - i);
+      ASSERT_TRUE(st->push(std::span<const float>(samples).subspan(i, n), 16000, 1));
+      frames += st->take_frames().size();
+    }
+  };
+  push(a.samples);
+  push(std::vector<float>(9600, 0.0f));
+  // Nothing pronounceable: refused, and the stream goes on.
+  EXPECT_EQ(st->set_script(test::default_engine(), "... !!!").error().code, ErrorCode::invalid_argument);
+  ASSERT_TRUE(st->set_script(test::default_engine(), kSentences[2]));
+  push(b.samples);
+  // recent_phones is the alignment's tail, copied alone.
+  const Alignment now = st->alignment();
+  const double end = st->audio_seconds();
+  std::vector<TimedPhone> tail;
+  for (const auto& p : now.phones)
+    if (p.end >= end - 1.0) tail.push_back(p);
+  const std::vector<TimedPhone> recent = st->recent_phones(1.0);
+  ASSERT_EQ(recent.size(), tail.size());
+  for (std::size_t k = 0; k < tail.size(); ++k) {
+    EXPECT_EQ(recent[k].phone, tail[k].phone);
+    EXPECT_DOUBLE_EQ(recent[k].start, tail[k].start);
+    EXPECT_DOUBLE_EQ(recent[k].end, tail[k].end);
+  }
+  ASSERT_TRUE(st->finish());
+  frames += st->take_frames().size();
+  EXPECT_EQ(st->set_script(test::default_engine(), kSentences[1]).error().code, ErrorCode::invalid_argument);
+  EXPECT_EQ(frames, static_cast<std::size_t>(std::ceil(end * config.animation.fps - 1e-9)));
+  const Alignment heard = st->alignment();
+  std::vector<TimedPhone> truth_b;
+  for (auto p : b.phones) truth_b.push_back({p.phone, p.start + second_at, p.end + second_at});
+  const auto first = test::score_boundaries(a.phones, phones_in(heard.phones, 0, second_at), 0.020);
+  const auto second = test::score_boundaries(truth_b, phones_in(heard.phones, second_at - 0.3, 1e9), 0.020);
+  std::printf("a new line: PER %.1f%% on the first line, %.1f%% on the second; within 20 ms %.1f%% and %.1f%%\n",
+              100 * first.per(), 100 * second.per(), 100 * first.share(), 100 * second.share());
+  EXPECT_LT(first.per(), 0.05);
+  EXPECT_LT(second.per(), 0.05);
+  EXPECT_GE(second.share(), 0.7);
+}
+
 TEST(AudioStream, ChunkSizeBarelyMatters) {
   double worst = 0.0;
   for (const char* text : {kSentences[0], kSentences[1]}) {
@@ -366,9 +418,11 @@ TEST(AudioStream, PhonemeTargetOnlyOnceItsLookaheadIsIn) {
   const auto s = test::speak(kSentences[3]);
   StreamingConfig config;
   config.script = kSentences[3];
+  config.solve_frames = false;  // as joint tracking reads it: the phoneme term alone
   auto st = AudioStream::create(test::default_engine(), phoneme_map(), config);
   ASSERT_TRUE(st);
   ASSERT_TRUE(st->push(std::span<const float>(s.samples).subspan(0, 16000), s.rate, 1));  // 1 s
+  EXPECT_TRUE(st->take_frames().empty());
   EXPECT_TRUE(st->phoneme_target(0.5).has_value());
   EXPECT_TRUE(st->phoneme_target(0.85).has_value());
   EXPECT_FALSE(st->phoneme_target(0.9).has_value());

@@ -106,6 +106,11 @@ class Runtime {
   Result<void> push_audio_s16(std::span<const std::int16_t> interleaved, int rate, int channels, double timestamp_s);
   // One video frame (video and joint modes); the newest waiting frame replaces an older one.
   Result<void> push_frame(const HostImage& image, double timestamp_s);
+  // A new line without a new runtime: the audio pushed after this call follows `script` (empty: phones
+  // decoded freely). It belongs in the pause between two lines: what was heard before it is kept as
+  // it stands. unsupported in video mode; invalid_argument after finish(). A script with no word to
+  // pronounce is reported through tracker_error() and the line before goes on.
+  Result<void> begin_line(std::string script);
   // End of the stream: the audio's last frames are produced as offline (the line's end comes to rest).
   Result<void> finish();
   // Blocks until the worker has consumed every input pushed so far (tests, file-driven hosts), at most

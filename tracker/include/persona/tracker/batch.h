@@ -16,6 +16,7 @@
 #include <nlohmann/json_fwd.hpp>
 
 #include "persona/core/error.h"
+#include "persona/core/face_state.h"
 #include "persona/tracker/speech.h"
 
 namespace persona::batch {
@@ -55,7 +56,11 @@ struct BatchConfig {
   unsigned jobs = 0;                 // worker threads, each with its own speech engine; 0: one per core
   std::string mode = "transcript";   // transcript (the manifest's scripts) or recognize (scripts ignored)
   double fps = 30.0;
-  std::string format = "json";       // the animation's file type: json or csv
+  // The animation's file, <id>.<frames_extension>, written by `write_frames` into a temporary file that
+  // then takes its place. None: animate's JSON (animation_io.h). The CLI's --format gives its formats here.
+  std::string frames_extension = "json";
+  std::function<Result<void>(const std::filesystem::path& file, const std::vector<FaceState>& frames, double fps)>
+      write_frames;
   // Skip lines whose outputs exist, are newer than their audio and were made from the same script
   // and mode (the alignment file records them under "batch").
   bool resume = false;
@@ -116,5 +121,8 @@ std::string summary_table(const BatchReport& report);
 
 // Writes `bytes` to `file` through a temporary file in the same folder and a rename.
 Result<void> write_atomically(const std::filesystem::path& file, std::string_view bytes);
+// The same with any writer: `write` fills the temporary file it is given (removed if it fails).
+Result<void> replace_atomically(const std::filesystem::path& file,
+                                const std::function<Result<void>(const std::filesystem::path&)>& write);
 
 }  // namespace persona::batch

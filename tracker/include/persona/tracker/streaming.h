@@ -24,6 +24,9 @@
 // same phones, the frames are animate()'s. finish() makes the rest due with the audio's true end, so
 // the line's end comes to rest as offline.
 //
+// A new line (set_script) ends the utterance where the audio has reached and starts the next one on
+// the new script's grammar; frames and times run on across it.
+//
 // Voice energy (AnimationConfig::voice_energy) is not applied in streaming: its scales need
 // line-wide medians. Every phone is at full strength (as animate() without scales).
 //
@@ -58,6 +61,9 @@ struct StreamingConfig {
   double pause_s = 0.30;
   // ... or at this length; the next starts from its last whole word.
   double max_utterance_s = 10.0;
+  // Solve the frames take_frames() hands out. Off for a caller that reads phoneme_target() alone (joint
+  // tracking): the phones are decoded as ever and no frame is solved.
+  bool solve_frames = true;
 };
 
 class AudioStream {
@@ -92,8 +98,17 @@ class AudioStream {
   Result<void> finish();
   double audio_seconds() const;  // 16 kHz audio pushed so far, in seconds
   // The timed phones as they stand now (firm and tentative, contiguous from 0, SIL between), for
-  // display and for measurement; words are not given.
+  // measurement; words are not given. A copy of the whole stream's phones: a display that polls wants
+  // recent_phones().
   Alignment alignment() const;
+  // alignment()'s phones that end within the last `seconds` of the audio pushed: a copy of those alone.
+  std::vector<TimedPhone> recent_phones(double seconds) const;
+  // A new line on the live stream: the audio pushed from now on follows `script` (empty: free phone
+  // decoding). What was heard so far becomes firm as it stands, so a line change belongs in the
+  // pause between lines. The pronunciations come from `speech`'s cmudict index, as in create().
+  // Errors: invalid_argument after finish() or for a script with no word to pronounce (the stream
+  // goes on with its old script; what was heard is firm either way).
+  Result<void> set_script(SpeechEngine& speech, const std::string& script);
 
   struct Impl;
 
