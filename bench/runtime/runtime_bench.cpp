@@ -133,24 +133,25 @@ std::vector<double> frame_times_while_fed(Runtime& rt, int frames, bool paced, b
   return ms;
 }
 
+// Each row has its own idle baseline, measured just before on the same runtime (the machines here are
+// noisy: the idle frame time drifts by a fifth between runs).
 void render(int frames) {
-  std::printf("render: %d frames of 256x256 each per row, own device\n", frames);
-  std::vector<double> idle;
-  for (const bool paced : {true, false}) {
-    auto rt = make(Rendering::offscreen);  // a fresh stream for each row
-    frame_times(*rt, 5);  // warm-up
-    if (idle.empty()) {
-      idle = frame_times(*rt, frames);
-      std::printf("  device %s\n  tracker idle:               median %.2f ms, p99 %.2f ms\n",
-                  rt->engine()->device_name().c_str(), percentile(idle, 0.5), percentile(idle, 0.99));
+  std::printf("render: %d frames of 256x256 each per measurement, own device\n", frames);
+  for (const int repeat : {1, 2})
+    for (const bool paced : {true, false}) {
+      auto rt = make(Rendering::offscreen);  // a fresh stream for each row
+      frame_times(*rt, 5);                         // warm-up
+      const auto idle = frame_times(*rt, frames);
+      if (repeat == 1 && paced) std::printf("  device %s\n", rt->engine()->device_name().c_str());
+      bool kept_busy = false;
+      const auto busy = frame_times_while_fed(*rt, frames, paced, kept_busy);
+      std::printf("  run %d, tracker %s idle median %.2f p99 %.2f ms, busy median %.2f p99 %.2f ms; "
+                  "busy / idle: median %.2f, p99 %.2f%s\n",
+                  repeat, paced ? "at real-time pace:" : "flat out:         ", percentile(idle, 0.5),
+                  percentile(idle, 0.99), percentile(busy, 0.5), percentile(busy, 0.99),
+                  percentile(busy, 0.5) / percentile(idle, 0.5), percentile(busy, 0.99) / percentile(idle, 0.99),
+                  kept_busy ? "" : " (the tracker caught up before the last frame)");
     }
-    bool kept_busy = false;
-    const auto busy = frame_times_while_fed(*rt, frames, paced, kept_busy);
-    std::printf("  tracker %s median %.2f ms, p99 %.2f ms; busy / idle: median %.2f, p99 %.2f%s\n",
-                paced ? "at real-time pace: " : "flat out:          ", percentile(busy, 0.5), percentile(busy, 0.99),
-                percentile(busy, 0.5) / percentile(idle, 0.5), percentile(busy, 0.99) / percentile(idle, 0.99),
-                kept_busy ? "" : " (the tracker caught up before the last frame)");
-  }
 }
 
 void memory(double minutes) {
