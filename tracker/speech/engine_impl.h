@@ -204,6 +204,7 @@ struct SpeechEngine::Impl {
   static double unaligned_share(const std::vector<int16_t>& pcm, const Spans& spans);
   void find_unscripted(Decoders& d, const std::vector<int16_t>& pcm, const std::vector<TimedWord>& words,
                        const Gaps& gaps, TranscriptResult& r);
+  void name_hesitation_runs(Decoders& d, const std::vector<int16_t>& pcm, std::vector<UnscriptedSpeech>& unscripted);
   static std::pair<double, double> speech_extent(const std::vector<int16_t>& pcm);
   bool fits(const TranscriptResult& tr) const;
 

@@ -139,6 +139,46 @@ void SpeechEngine::Impl::find_unscripted(Decoders& d, const std::vector<int16_t>
   r.unaligned = n_loud ? double(left) / double(n_loud) : 0.0;
 }
 
+// Hesitations outside the script that follow each other: where an actor added a phrase, the robust
+// grammar's hesitation paths take its words ("my old friend" comes out as "hmm um um"). A run of
+// kMinRun or more is recognised, and the words heard there with kMinHeardConfidence or more
+// (hesitations aside) name it instead; otherwise it stays as it was. Two in a row are as often a
+// real "hmm" (heard as "and" in the hesitation test) as two added words ("punch for" heard as
+// "that"): recognition of half a second out of context cannot tell them apart, so they stay.
+void SpeechEngine::Impl::name_hesitation_runs(Decoders& d, const std::vector<int16_t>& pcm,
+                                              std::vector<UnscriptedSpeech>& unscripted) {
+  constexpr double kTouching = 0.15;  // seconds between two hesitations of one run
+  constexpr std::size_t kMinRun = 3;
+  std::vector<UnscriptedSpeech> out;
+  for (std::size_t i = 0; i < unscripted.size();) {
+    std::size_t j = i + 1;
+    if (is_hesitation(unscripted[i].heard))
+      while (j < unscripted.size() && is_hesitation(unscripted[j].heard) &&
+             unscripted[j].start - unscripted[j - 1].end <= kTouching)
+        ++j;
+    UnscriptedSpeech run = unscripted[i];  // the run as one stretch: "um hmm"
+    for (std::size_t k = i + 1; k < j; ++k) {
+      run.end = unscripted[k].end;
+      run.heard += " " + unscripted[k].heard;
+    }
+    if (j - i >= kMinRun) {
+      const auto s0 = std::min(pcm.size(), static_cast<std::size_t>(std::max(0.0, run.start) * kSpeechRate));
+      const auto s1 = std::min(pcm.size(), static_cast<std::size_t>(std::max(0.0, run.end) * kSpeechRate));
+      const std::vector<int16_t> part(pcm.begin() + static_cast<std::ptrdiff_t>(s0), pcm.begin() + static_cast<std::ptrdiff_t>(s1));
+      std::vector<std::string> entries;
+      std::string text;
+      for (const auto& w : decode_words(recognizer(d), part, entries).words) {
+        log::debug("hesitations {:.2f}-{:.2f} s: heard '{}' ({:.2f})", run.start, run.end, w.word, w.confidence);
+        if (w.confidence >= kMinHeardConfidence && !is_hesitation(w.word)) text += (text.empty() ? "" : " ") + w.word;
+      }
+      if (!text.empty()) run.heard = text;
+    }
+    out.push_back(std::move(run));
+    i = j;
+  }
+  unscripted = std::move(out);
+}
+
 // Whether a transcript alignment fits its audio (else the script does not match it).
 bool SpeechEngine::Impl::fits(const TranscriptResult& tr) const {
   return tr.aligned && tr.gap <= cfg.mismatch_per_frame && tr.unaligned <= cfg.max_unaligned_speech &&

@@ -132,8 +132,10 @@ TEST(Batch, ReportsWhereALinePartsFromItsScript) {
   const LineResult& add = line_of(*report, "add");
   EXPECT_EQ(add.status, LineStatus::ok) << add.message;
   EXPECT_TRUE(add.words_not_in_audio.empty());
-  ASSERT_FALSE(add.unscripted.empty()) << "the added phrase is reported";
+  ASSERT_EQ(add.unscripted.size(), 1u) << "the added phrase is reported, as one stretch";
   EXPECT_GT(add.unscripted.front().end, add.unscripted.front().start);
+  // By the words recognition hears there, not as the hesitations the grammar took it for ("hmm um um").
+  EXPECT_NE(add.unscripted.front().heard.find("friend"), std::string::npos) << add.unscripted.front().heard;
   EXPECT_NE(table.find("script words not in the audio"), std::string::npos);
   EXPECT_NE(table.find("dark"), std::string::npos);
   // Both survive the JSON round trip; a report of before them reads as none.
