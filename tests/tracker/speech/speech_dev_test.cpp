@@ -1,5 +1,6 @@
-// Real speech (../shared/data/speech-dev; skipped when absent): transcript-mode word boundaries
-// against reference alignments, and recognition WER against stock pocketsphinx_continuous.
+// Real speech (../shared/data/speech-dev and speech-robust; skipped when absent): transcript-mode word
+// boundaries against reference alignments, recognition WER against stock pocketsphinx_continuous, and
+// scripts held through laughter, hesitations and cut-off words.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -95,6 +96,48 @@ TEST(SpeechDev, RecognitionBeatsStockPocketsphinx) {
   EXPECT_LT(err_ours, err_stock);
   // Measured 20% fewer errors (docs/speech.md); the goal, 25%, is not reached yet.
   EXPECT_LE(double(err_ours), 0.85 * double(err_stock));
+}
+
+// The speech-robust phrases: "montreal forced aligner" said with laughter between the words, hesitated,
+// with cut-off starts and repeats, with long internal silences and with an unknown word. Each is aligned
+// to its script; the script of another sentence is refused on every one.
+TEST(SpeechRobust, ScriptsHoldThroughLaughterHesitationsAndCutOffs) {
+  const fs::path dir = fs::path(PERSONA_SHARED_DATA_DIR) / "speech-robust";
+  if (!fs::exists(dir / "transcripts.tsv")) GTEST_SKIP() << "no " << dir << " (shared evaluation data)";
+  std::ifstream in(dir / "transcripts.tsv");
+  std::string line;
+  std::size_t files = 0, fallbacks = 0, wrong_caught = 0;
+  while (std::getline(in, line)) {
+    const auto tab = line.find('\t');
+    if (tab == std::string::npos) continue;
+    const std::string id = line.substr(0, tab), script = line.substr(tab + 1);
+    auto clip = load_audio(dir / "wav16k" / (id + ".wav"));
+    ASSERT_TRUE(clip) << clip.error().describe();
+    ++files;
+    AlignReport rep;
+    auto a = engine().align_transcript(*clip, script, &rep);
+    ASSERT_TRUE(a) << a.error().describe();
+    if (rep.used_recognition) ++fallbacks;
+    std::size_t found = 0;
+    for (const auto& w : a->words) found += w.in_audio ? 1 : 0;
+    std::printf("%s (%.1f s): %s, gap %.1f, %zu unscripted\n", id.c_str(), clip->duration(),
+                rep.used_recognition ? "fell back to recognition" : "aligned", rep.score_gap_per_frame,
+                a->unscripted.size());
+    if (!rep.used_recognition) {
+      EXPECT_EQ(found, normalize_text(script).size()) << id << ": every word is spoken";
+    }
+    AlignReport wrong;
+    auto w = engine().align_transcript(*clip, "the birch canoe slid on the smooth planks", &wrong);
+    ASSERT_TRUE(w) << w.error().describe();
+    wrong_caught += wrong.script_mismatch ? 1 : 0;
+  }
+  std::printf("speech-robust: %zu of %zu fell back; another sentence's script caught on %zu\n", fallbacks, files,
+              wrong_caught);
+  EXPECT_EQ(files, 6u);
+  // Measured 2 of 6 (mfa_cutoff, mfa_cutoffprogressive: repeated cut-off starts; docs/speech.md). The
+  // issue's goal is none: this guards what holds.
+  EXPECT_LE(fallbacks, 2u);
+  EXPECT_EQ(wrong_caught, files);
 }
 
 }  // namespace
