@@ -5,6 +5,7 @@
 
 #include <soxr.h>
 #include <sphinxbase/fsg_model.h>
+#include <sphinxbase/glist.h>
 
 #include <cmath>
 
@@ -24,6 +25,10 @@ constexpr std::size_t kGrammarWords = 60;
 // An utterance cut in a pause keeps this much of the pause before the next one's speech.
 constexpr double kPauseKeptS = 0.15;
 constexpr int kWarmFrames = 100;
+// A script word the actor does not say is skipped at this cost: only when the audio leaves no
+// doubt (the offline robust grammar's, transcript_align.cpp). Without it one unspoken word's phones
+// were forced in somewhere and 29% of the line's boundaries stayed within 20 ms.
+constexpr double kSkipP = 1e-20;
 
 struct SoxrDelete {
   void operator()(soxr_t s) const { soxr_delete(s); }
@@ -46,6 +51,7 @@ struct AudioStream::Impl {
   std::size_t next_word = 0;  // the first script word not yet firm
   // The current utterance's grammar: the script word of each of its phones (empty: phone decoding).
   std::vector<std::size_t> grammar_word;
+  std::size_t grammar_end = 0;  // the word after its last
 
   int rate = 0, channels = 0;  // fixed by the first samples
   std::uint64_t input_frames = 0;
@@ -66,6 +72,11 @@ struct AudioStream::Impl {
 
   void start_utterance();
   std::vector<PathSegment> path() const;
+  struct PathWord {
+    std::size_t word = 0;    // the script word of a script phone on the path
+    bool ends_word = false;  // its last phone
+  };
+  std::vector<PathWord> parse(const std::vector<PathSegment>& segs) const;
   void decode(const std::vector<float>& mono16);
   bool cut_if_due(bool at_end);
   void cut_here();
@@ -82,6 +93,7 @@ void AudioStream::Impl::start_utterance() {
   if (next_word < script.size()) {
     logmath_t* lmath = ps_get_logmath(d);
     const std::size_t last = std::min(script.size(), next_word + kGrammarWords);
+    grammar_end = last;
     std::size_t n_phones = 0;
     for (std::size_t k = next_word; k < last; ++k) n_phones += script[k].phones.size();
     fsg_model_t* fsg = fsg_model_init(kStreamSearch, lmath, 1.0f, static_cast<int>(n_phones + 2 * (last - next_word) + 2));
@@ -93,17 +105,22 @@ void AudioStream::Impl::start_utterance() {
       fsg_model_null_trans_add(fsg, state, state + 1, half);
       ++state;
     };
+    const int32 skip = logmath_log(lmath, kSkipP);
     optional_silence();
     for (std::size_t k = next_word; k < last; ++k) {
+      const int word_start = state;
       for (const auto& p : script[k].phones) {
         fsg_model_trans_add(fsg, state, state + 1, 0, fsg_model_word_add(fsg, ("ph-" + lower(p)).c_str()));
         ++state;
         grammar_word.push_back(k);
       }
+      fsg_model_null_trans_add(fsg, word_start, state, skip);
       optional_silence();
     }
     fsg->start_state = 0;
     fsg->final_state = state;
+    // Skips and optional silences chain: PocketSphinx follows one null transition at a time.
+    glist_free(fsg_model_null_trans_closure(fsg, nullptr));
     ps_unset_search(d, kStreamSearch);
     if (ps_set_fsg(d, kStreamSearch, fsg) < 0 || ps_set_search(d, kStreamSearch) < 0)
       fail(ErrorCode::internal, "PocketSphinx rejected the script's phone grammar", "streaming");
@@ -137,6 +154,62 @@ std::vector<PathSegment> AudioStream::Impl::path() const {
       continue;
     }
     out.push_back(std::move(s));
+  }
+  return out;
+}
+
+// The phone words are shared by every script word ("ph-ah" in each), so which word a phone on the
+// path belongs to is found again: the path runs through the grammar's words in order, each whole or
+// skipped and the last perhaps cut short; of the parses, the one with the fewest skips.
+std::vector<AudioStream::Impl::PathWord> AudioStream::Impl::parse(const std::vector<PathSegment>& segs) const {
+  std::vector<std::size_t> at;  // the script phones' segments
+  for (std::size_t i = 0; i < segs.size(); ++i)
+    if (segs[i].script_phone) at.push_back(i);
+  const std::size_t n = at.size(), first = next_word, words = grammar_end - next_word;
+  constexpr int kNone = 1 << 28;
+  // fewest[i][k]: the fewest skips that parse the script phones from i on, starting at word first + k.
+  std::vector<std::vector<int>> fewest(n + 1, std::vector<int>(words + 1, kNone));
+  const auto whole = [&](std::size_t i, std::size_t k) {  // the phones from i hold word first + k
+    const auto& ph = script[first + k].phones;
+    if (i + ph.size() > n) return false;
+    for (std::size_t j = 0; j < ph.size(); ++j)
+      if (segs[at[i + j]].phone != ph[j]) return false;
+    return true;
+  };
+  const auto cut_short = [&](std::size_t i, std::size_t k) {  // the phones from i begin word first + k
+    const auto& ph = script[first + k].phones;
+    if (n - i >= ph.size()) return false;
+    for (std::size_t j = 0; i + j < n; ++j)
+      if (segs[at[i + j]].phone != ph[j]) return false;
+    return true;
+  };
+  for (std::size_t k = 0; k <= words; ++k) fewest[n][k] = 0;
+  for (std::size_t i = n; i-- > 0;) {
+    for (std::size_t k = words; k-- > 0;) {
+      int best = std::min(kNone, fewest[i][k + 1] + 1);
+      if (whole(i, k)) best = std::min(best, fewest[i + script[first + k].phones.size()][k + 1]);
+      if (cut_short(i, k)) best = 0;
+      fewest[i][k] = best;
+    }
+  }
+  std::vector<PathWord> out(segs.size());
+  std::size_t i = 0, k = 0;
+  while (i < n && k < words) {
+    const std::size_t len = script[first + k].phones.size();
+    const bool take = cut_short(i, k) || (whole(i, k) && fewest[i + len][k + 1] <= fewest[i][k + 1] + 1);
+    if (!take) {
+      ++k;  // skipped
+      continue;
+    }
+    for (std::size_t j = 0; j < len && i < n; ++j, ++i) out[at[i]] = {first + k, j + 1 == len};
+    ++k;
+  }
+  if (i < n) {
+    // No parse (the path is not the grammar's, which it always is): phones in grammar order.
+    for (std::size_t j = 0; j < n; ++j) {
+      const std::size_t g = std::min(j, grammar_word.size() - 1);
+      out[at[j]] = {grammar_word[g], j + 1 >= grammar_word.size() || grammar_word[j + 1] != grammar_word[g]};
+    }
   }
   return out;
 }
@@ -180,7 +253,7 @@ bool AudioStream::Impl::cut_if_due(bool at_end) {
   int whole_end = 0;  // frame after it
   std::size_t whole_words = 0;
   bool speech_before_tail = false;
-  std::size_t script_phones = 0;
+  const std::vector<PathWord> words = grammar_word.empty() ? std::vector<PathWord>{} : parse(segs);
   for (std::size_t i = 0; i + 1 < segs.size(); ++i) {
     const PathSegment& s = segs[i];
     if (s.phone != "SIL") speech_before_tail = true;
@@ -188,13 +261,9 @@ bool AudioStream::Impl::cut_if_due(bool at_end) {
       whole_end = s.last + 1;
       continue;
     }
-    if (!s.script_phone) continue;
-    const std::size_t word = grammar_word[std::min(script_phones, grammar_word.size() - 1)];
-    ++script_phones;
-    if (script_phones == grammar_word.size() || grammar_word[script_phones] != word) {
-      whole_end = s.last + 1;
-      whole_words = word + 1 - next_word;
-    }
+    if (!s.script_phone || !words[i].ends_word) continue;
+    whole_end = s.last + 1;
+    whole_words = words[i].word + 1 - next_word;  // the words it skipped before it are done too
   }
   const bool script_done = !grammar_word.empty() && next_word + whole_words == script.size();
   const double tail_s = segs.empty() ? 0.0 : (segs.back().last + 1 - segs.back().first) * kFrame;

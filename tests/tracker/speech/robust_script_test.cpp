@@ -13,7 +13,9 @@
 #include "flite_speech.h"
 #include "persona/core/log.h"
 #include "persona/tracker/phone_scoring.h"
+#include "persona/tracker/phoneme_map.h"
 #include "persona/tracker/speech.h"
+#include "persona/tracker/streaming.h"
 #include "persona/tracker/synth.h"
 
 namespace persona {
@@ -190,6 +192,77 @@ std::size_t count_in_audio(const Alignment& a, bool in_audio) {
 void add(scoring::PhoneScore& total, const scoring::PhoneScore& s) {
   total.boundaries += s.boundaries;
   total.boundaries_within += s.boundaries_within;
+}
+
+// The phones of `s` as a stream with its script has them, pushed in 10 ms chunks.
+std::vector<TimedPhone> streamed(const Spliced& s, const std::string& script) {
+  static const animation::PhonemeMap map =
+      animation::load_phoneme_map(std::string(PERSONA_ASSETS_DIR) + "/phoneme_map/phone_to_units.json").value();
+  StreamingConfig config;
+  config.script = script;
+  auto st = AudioStream::create(engine(), map, config);
+  if (!st) throw Exception(st.error());
+  for (std::size_t b = 0; b < s.samples.size(); b += 160) {
+    const std::size_t n = std::min<std::size_t>(160, s.samples.size() - b);
+    if (auto ok = st->push(std::span<const float>(s.samples).subspan(b, n), kSpeechRate, 1); !ok) throw Exception(ok.error());
+  }
+  if (auto ok = st->finish(); !ok) throw Exception(ok.error());
+  return st->alignment().phones;
+}
+
+// The same noisy lines streamed with their scripts (streaming.h): breaths, coughs and noise between
+// the words are absorbed as they are offline, and the boundaries hold against the clean line's stream.
+TEST(RobustScript, AStreamedScriptHoldsThroughNoiseAndPauses) {
+  scoring::PhoneScore total, truth_noisy, truth_clean;
+  const double pauses[][2] = {{1.0, 5.0}, {2.0, 3.0}, {3.0, 1.5}, {1.5, 4.0}};
+  for (std::size_t i = 0; i < std::size(kLines); ++i) {
+    const Spliced s = noisy_line(i, pauses[i][0], pauses[i][1]);
+    const Spliced c = clean_line(i);
+    const auto noisy = streamed(s, script_of(kLines[i]));
+    const auto clean = streamed(c, script_of(kLines[i]));
+    const scoring::PhoneScore sc = scoring::score_phones(moved(clean, c, s), noisy, 0.020);
+    const scoring::PhoneScore tn = scoring::score_phones(s.truth, noisy, 0.020);
+    const scoring::PhoneScore tc = scoring::score_phones(c.truth, clean, 0.020);
+    std::printf("streamed line %zu: PER %.1f%% (clean %.1f%%), %.1f%% of %zu within 20 ms of the clean line's "
+                "stream; truth: %.1f%% (clean %.1f%%)\n",
+                i, 100 * tn.per(), 100 * tc.per(), 100 * sc.boundary_share(), sc.boundaries,
+                100 * tn.boundary_share(), 100 * tc.boundary_share());
+    add(total, sc);
+    add(truth_noisy, tn);
+    add(truth_clean, tc);
+  }
+  std::printf("streamed noisy lines: %.1f%% of %zu boundaries within 20 ms of the clean lines' stream; truth %.1f%% "
+              "(clean %.1f%%)\n",
+              100 * total.boundary_share(), total.boundaries, 100 * truth_noisy.boundary_share(),
+              100 * truth_clean.boundary_share());
+  // Measured 94.0% (truth 84.9%, clean 84.2%): the stream's optional silences take the breaths,
+  // coughs and bursts (filler loops of [NOISE] and [SPEECH] there, as offline, changed nothing). The
+  // issue's goal for the offline aligner, 85%, holds for the stream too.
+  EXPECT_GE(total.boundary_share(), 0.85);
+  EXPECT_GE(truth_noisy.boundary_share(), truth_clean.boundary_share() - 0.05);
+}
+
+// A streamed script with a word the actor did not say ("quietly" put into each line's script): the
+// stream's grammar skips it, and the line's boundaries are those of the right script's stream.
+TEST(RobustScript, AStreamedScriptSkipsAWordNotSpoken) {
+  scoring::PhoneScore total;
+  for (std::size_t i = 0; i < std::size(kLines); ++i) {
+    const Spliced c = clean_line(i);
+    auto w = normalize_text(script_of(kLines[i]));
+    w.insert(w.begin() + 3, "quietly");
+    std::string edited;
+    for (const auto& x : w) edited += x + " ";
+    const auto with_extra = streamed(c, edited);
+    const auto clean = streamed(c, script_of(kLines[i]));
+    const scoring::PhoneScore sc = scoring::score_phones(clean, with_extra, 0.020);
+    std::printf("streamed line %zu with 'quietly' unspoken: %.1f%% of %zu within 20 ms of the right script's stream\n", i,
+                100 * sc.boundary_share(), sc.boundaries);
+    add(total, sc);
+  }
+  std::printf("streamed scripts with a word unspoken: %.1f%% of %zu boundaries within 20 ms\n",
+              100 * total.boundary_share(), total.boundaries);
+  // Measured 100.0% (28.9% before the stream's grammar could skip a word: its phones were forced in).
+  EXPECT_GE(total.boundary_share(), 0.85);
 }
 
 TEST(RobustScript, NoiseAndLongPausesBetweenAndInsideWordsAreAbsorbed) {
