@@ -1,4 +1,10 @@
 cmake_minimum_required(VERSION 3.25)
+# RelWithDebInfo (the default build) keeps line tables only: backtraces and profiles still name
+# functions, files and lines, and the build takes a quarter less time with objects a third the size
+# (measured on samples/cli/batch_command.cpp: 19 s against 26 s). Debug keeps full debug information.
+# A -DCMAKE_CXX_FLAGS_RELWITHDEBINFO=... of one's own wins.
+set(CMAKE_C_FLAGS_RELWITHDEBINFO_INIT "-O2 -g1 -DNDEBUG")
+set(CMAKE_CXX_FLAGS_RELWITHDEBINFO_INIT "-O2 -g1 -DNDEBUG")
 project(persona VERSION 0.1.0 LANGUAGES C CXX)
 
 set(CMAKE_CXX_STANDARD 20)

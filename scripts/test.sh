@@ -27,14 +27,15 @@ ctest --test-dir "$root/build" --output-on-failure --parallel "$jobs" --timeout 
 skips="$(skipped_tests "$root/build")"
 
 echo "persona: sanitizer build (ASan + UBSan) of the tests labelled 'sanitize'"
-cmake -S "$root" -B "$root/build-sanitize" -G Ninja -DCMAKE_BUILD_TYPE=Debug \
+# The sanitizer builds exist for their reports, which need line tables only (-g1: a quicker build).
+cmake -S "$root" -B "$root/build-sanitize" -G Ninja -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG="-g1" \
   -DPERSONA_WERROR=ON -DPERSONA_SANITIZE=ON -DPERSONA_SANITIZE_ONLY=ON
 cmake --build "$root/build-sanitize" --parallel "$jobs" --target persona_sanitize_tests
 ctest --test-dir "$root/build-sanitize" --output-on-failure --parallel "$jobs" -L sanitize --timeout 900 || status=$?
 sanitize_skips="$(skipped_tests "$root/build-sanitize")"
 
 echo "persona: ThreadSanitizer build of the tests labelled 'tsan' (the runtime's threads)"
-cmake -S "$root" -B "$root/build-tsan" -G Ninja -DCMAKE_BUILD_TYPE=Debug \
+cmake -S "$root" -B "$root/build-tsan" -G Ninja -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG="-g1" \
   -DPERSONA_WERROR=ON -DPERSONA_TSAN=ON -DPERSONA_SANITIZE_ONLY=ON
 cmake --build "$root/build-tsan" --parallel "$jobs" --target persona_tsan_tests
 # The runtime's data: the head and face model the main build generated, and the matrix M.
