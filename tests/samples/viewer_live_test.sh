@@ -13,7 +13,15 @@ mkdir -p "$dir/null-home" "$dir/empty-home"
 printf 'pcm.!default { type null }\nctl.!default { type hw card 0 }\n' > "$dir/null-home/.asoundrc"
 flite -voice slt -t "Father saw a large hot pot on the wall." -o "$dir/line.wav"
 export PERSONA_VALIDATION=1
-run() { xvfb-run -a -s "-screen 0 1280x800x24" "$viewer" --width 640 --height 480 "$@"; }
+# The viewer's own exit code: xvfb-run can fail afterwards on its own ("problem while cleaning up
+# temporary directory" when a viewer exits at once), which says nothing about the viewer.
+run() {
+  rm -f "$dir/code"
+  xvfb-run -a -s "-screen 0 1280x800x24" bash -c '"$@"; echo $? > "'"$dir/code"'"' viewer \
+    "$viewer" --width 640 --height 480 "$@" || true
+  [[ -s "$dir/code" ]] || { echo "the viewer did not run under xvfb-run"; return 99; }
+  return "$(cat "$dir/code")"
+}
 states() { sed -n 's/.*viewer: \([0-9]*\) face states.*/\1/p' "$1" | tail -1; }
 
 # A file, played live with its sound for 4 s (the line is 2.7 s): every frame of the line is shown.
