@@ -265,6 +265,35 @@ TEST(RobustScript, AStreamedScriptSkipsAWordNotSpoken) {
   EXPECT_GE(total.boundary_share(), 0.85);
 }
 
+// "um" and "hmm" the script lacks, streamed: the stream has no hesitation paths, so their sound
+// stretches the script's phones next to them. Measured 69.1% of 149 boundaries within 20 ms of the
+// clean line's stream (offline, with the robust grammar's hesitation paths: 84.9%). Hesitation loops
+// in the stream's grammar were tried: 77.2% here at 1e-10, but real speech lost by them (speech-dev:
+// 16.8% of the streamed phones off the offline ones against 13.7%), so the stream has none and this
+// guards what it does.
+TEST(RobustScript, AStreamedScriptWithHesitations) {
+  scoring::PhoneScore total;
+  for (std::size_t i = 0; i < std::size(kLines); ++i) {
+    Spliced s;
+    s.speech(say(kLines[i].phrases[0]));
+    s.speech(say("um,"), false);
+    s.speech(say(kLines[i].phrases[1]));
+    s.speech(say("hmm,"), false);
+    s.nonspeech(quiet(1.0));
+    s.speech(say(kLines[i].phrases[2]));
+    s.add_floor(3);
+    const Spliced c = clean_line(i);
+    const auto hes = streamed(s, script_of(kLines[i]));
+    const auto clean = streamed(c, script_of(kLines[i]));
+    const scoring::PhoneScore sc = scoring::score_phones(moved(clean, c, s), hes, 0.020);
+    std::printf("streamed line %zu with hesitations: %.1f%% of %zu within 20 ms of the clean line's stream\n", i,
+                100 * sc.boundary_share(), sc.boundaries);
+    add(total, sc);
+  }
+  std::printf("streamed lines with hesitations: %.1f%% of %zu\n", 100 * total.boundary_share(), total.boundaries);
+  EXPECT_GE(total.boundary_share(), 0.65);
+}
+
 TEST(RobustScript, NoiseAndLongPausesBetweenAndInsideWordsAreAbsorbed) {
   // Against the unmodified line's alignment (the clean phrases 0.3 s apart) moved onto the noisy
   // line's clock; against flite's truth, printed for both.
