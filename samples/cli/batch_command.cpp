@@ -91,7 +91,7 @@ int run_batch(const BatchOptions& o) {
   // --format's name alone (batch has no --out whose extension could choose it).
   auto chosen = choose_output(o.format, "", o.avatar);
   if (!chosen) return fail_with(chosen.error());
-  config.frames_extension = chosen->format == OutputFormat::gltf ? "glb" : chosen->format == OutputFormat::json ? "json" : "csv";
+  config.frames_extension = output_extension(chosen->format);
   config.write_frames = [choice = *chosen](const std::filesystem::path& file, const std::vector<FaceState>& frames,
                                            double fps) {
     return write_face_frames(choice.format, file.string(), frames, fps, choice.avatar);

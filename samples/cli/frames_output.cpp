@@ -31,6 +31,16 @@ Result<OutputFormat> output_format(const std::string& format, const std::string&
   return Error{ErrorCode::invalid_argument, "unknown --format '" + format + "' (json, csv, arkit-csv or gltf)", out};
 }
 
+const char* output_extension(OutputFormat format) {
+  switch (format) {
+    case OutputFormat::json: return "json";
+    case OutputFormat::csv:
+    case OutputFormat::arkit_csv: return "csv";
+    case OutputFormat::gltf: return "glb";
+  }
+  return "json";
+}
+
 Result<OutputChoice> choose_output(const std::string& format, const std::string& out, const std::string& avatar) {
   auto chosen = output_format(format, out);
   if (!chosen) return chosen.error();

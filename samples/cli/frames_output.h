@@ -18,6 +18,9 @@ inline const std::vector<std::string> kOutputFormatNames = {"json", "csv", "arki
 // invalid_argument for an unknown name or extension, and for glTF into a .gltf file (a .glb is written).
 Result<OutputFormat> output_format(const std::string& format, const std::string& out);
 
+// The file extension `format` writes (without the dot): json, csv (both CSVs), glb.
+const char* output_extension(OutputFormat format);
+
 struct OutputChoice {
   OutputFormat format = OutputFormat::json;
   std::string avatar;  // what gltf animates

@@ -12,6 +12,7 @@
 #include <fstream>
 #include <thread>
 
+#include "persona/core/edit_path.h"
 #include "persona/tracker/synth.h"
 
 namespace persona::runtime {
@@ -225,22 +226,6 @@ std::vector<std::string> spoken(const std::vector<TimedPhone>& phones, double fr
   return out;
 }
 
-// Edits (insertions, deletions, substitutions) from `a` to `b`.
-std::size_t edits(const std::vector<std::string>& a, const std::vector<std::string>& b) {
-  std::vector<std::size_t> row(b.size() + 1);
-  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
-  for (std::size_t i = 1; i <= a.size(); ++i) {
-    std::size_t diag = row[0];
-    row[0] = i;
-    for (std::size_t j = 1; j <= b.size(); ++j) {
-      const std::size_t up = row[j];
-      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (a[i - 1] == b[j - 1] ? 0 : 1)});
-      diag = up;
-    }
-  }
-  return row[b.size()];
-}
-
 TEST(Runtime, ANewLineOnTheLiveStreamFollowsItsScript) {
   RuntimeConfig c = audio_config();
   c.script = "Bring the map to the old harbour before dark.";
@@ -274,7 +259,7 @@ TEST(Runtime, ANewLineOnTheLiveStreamFollowsItsScript) {
   for (const auto& p : second->phones) truth.push_back({p.phone, p.start + second_at, p.end + second_at});
   const auto heard = spoken(phones, kOrigin + second_at - 0.3, 1e9);
   const auto want = spoken(truth, second_at, 1e9);
-  const double per = double(edits(want, heard)) / double(want.size());
+  const double per = double(edit_distance(want, heard)) / double(want.size());
   std::printf("second line: %zu phones heard, %zu in the truth, PER %.1f%%\n", heard.size(), want.size(), 100 * per);
   // On its script the second line's phones are the script's (phone decoding would give ~30-40%).
   EXPECT_LT(per, 0.1);

@@ -7,6 +7,7 @@
 #include <sphinxbase/fsg_model.h>
 #include <sphinxbase/glist.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "engine_impl.h"
@@ -80,6 +81,8 @@ struct AudioStream::Impl {
   void decode(const std::vector<float>& mono16);
   bool cut_if_due(bool at_end);
   void cut_here();
+  void firm_up_to(const std::vector<PathSegment>& segs, int cut);
+  void restart_utterance();
   void advance_frames(bool finishing);
   std::vector<TimedPhone> timed(const std::vector<PathSegment>& segs, int end_frame) const;
   void resample(const float* mono, std::size_t n, bool flush);
@@ -167,8 +170,9 @@ std::vector<AudioStream::Impl::PathWord> AudioStream::Impl::parse(const std::vec
     if (segs[i].script_phone) at.push_back(i);
   const std::size_t n = at.size(), first = next_word, words = grammar_end - next_word;
   constexpr int kNone = 1 << 28;
-  // fewest[i][k]: the fewest skips that parse the script phones from i on, starting at word first + k.
-  std::vector<std::vector<int>> fewest(n + 1, std::vector<int>(words + 1, kNone));
+  // fewest(i, k): the fewest skips that parse the script phones from i on, starting at word first + k.
+  std::vector<int> table((n + 1) * (words + 1), kNone);
+  const auto fewest = [&](std::size_t i, std::size_t k) -> int& { return table[i * (words + 1) + k]; };
   const auto whole = [&](std::size_t i, std::size_t k) {  // the phones from i hold word first + k
     const auto& ph = script[first + k].phones;
     if (i + ph.size() > n) return false;
@@ -183,20 +187,20 @@ std::vector<AudioStream::Impl::PathWord> AudioStream::Impl::parse(const std::vec
       if (segs[at[i + j]].phone != ph[j]) return false;
     return true;
   };
-  for (std::size_t k = 0; k <= words; ++k) fewest[n][k] = 0;
+  for (std::size_t k = 0; k <= words; ++k) fewest(n, k) = 0;
   for (std::size_t i = n; i-- > 0;) {
     for (std::size_t k = words; k-- > 0;) {
-      int best = std::min(kNone, fewest[i][k + 1] + 1);
-      if (whole(i, k)) best = std::min(best, fewest[i + script[first + k].phones.size()][k + 1]);
+      int best = std::min(kNone, fewest(i, k + 1) + 1);
+      if (whole(i, k)) best = std::min(best, fewest(i + script[first + k].phones.size(), k + 1));
       if (cut_short(i, k)) best = 0;
-      fewest[i][k] = best;
+      fewest(i, k) = best;
     }
   }
   std::vector<PathWord> out(segs.size());
   std::size_t i = 0, k = 0;
   while (i < n && k < words) {
     const std::size_t len = script[first + k].phones.size();
-    const bool take = cut_short(i, k) || (whole(i, k) && fewest[i + len][k + 1] <= fewest[i][k + 1] + 1);
+    const bool take = cut_short(i, k) || (whole(i, k) && fewest(i + len, k + 1) <= fewest(i, k + 1) + 1);
     if (!take) {
       ++k;  // skipped
       continue;
@@ -243,32 +247,40 @@ bool AudioStream::Impl::cut_if_due(bool at_end) {
     // first second is decoded again once, with the mean it gave (free phones: 61% PER without).
     warmed = true;
     ps_end_utt(ps());
-    start_utterance();
-    if (ps_process_raw(ps(), utt_pcm.data(), utt_pcm.size(), FALSE, FALSE) < 0)
-      fail(ErrorCode::internal, "PocketSphinx failed on the audio", "streaming");
+    restart_utterance();
     return true;
+  }
+  const double tail_s = segs.empty() ? 0.0 : (segs.back().last + 1 - segs.back().first) * kFrame;
+  const bool speech_before_tail =
+      std::any_of(segs.begin(), segs.end() - (segs.empty() ? 0 : 1), [](const PathSegment& x) { return x.phone != "SIL"; });
+  const bool pause = !segs.empty() && segs.back().phone == "SIL" && speech_before_tail && tail_s >= config.pause_s;
+  const bool too_long = n_frames * kFrame >= config.max_utterance_s;
+  // The script can only be done once its last word's last phone is on the path: until then the
+  // path is not parsed (that happens on every push).
+  const bool may_be_done =
+      !grammar_word.empty() && grammar_end == script.size() &&
+      std::any_of(segs.begin(), segs.end() - (segs.empty() ? 0 : 1), [&](const PathSegment& x) {
+        return x.script_phone && x.phone == script.back().phones.back();
+      });
+  if (!pause && !too_long && !may_be_done) {
+    frames->set_tentative(timed(segs, std::numeric_limits<int>::max()));
+    return false;
   }
   // The last whole unit on the path: a script word whose phones are all there with something after
   // them, or (phone decoding) any phone but the last segment.
   int whole_end = 0;  // frame after it
   std::size_t whole_words = 0;
-  bool speech_before_tail = false;
   const std::vector<PathWord> words = grammar_word.empty() ? std::vector<PathWord>{} : parse(segs);
   for (std::size_t i = 0; i + 1 < segs.size(); ++i) {
-    const PathSegment& s = segs[i];
-    if (s.phone != "SIL") speech_before_tail = true;
+    const PathSegment& x = segs[i];
     if (grammar_word.empty()) {
-      whole_end = s.last + 1;
-      continue;
+      whole_end = x.last + 1;
+    } else if (x.script_phone && words[i].ends_word) {
+      whole_end = x.last + 1;
+      whole_words = words[i].word + 1 - next_word;  // the words it skipped before it are done too
     }
-    if (!s.script_phone || !words[i].ends_word) continue;
-    whole_end = s.last + 1;
-    whole_words = words[i].word + 1 - next_word;  // the words it skipped before it are done too
   }
   const bool script_done = !grammar_word.empty() && next_word + whole_words == script.size();
-  const double tail_s = segs.empty() ? 0.0 : (segs.back().last + 1 - segs.back().first) * kFrame;
-  const bool pause = !segs.empty() && segs.back().phone == "SIL" && speech_before_tail && tail_s >= config.pause_s;
-  const bool too_long = n_frames * kFrame >= config.max_utterance_s;
   // The script is spoken and something follows it: the rest is decoded phone by phone.
   const bool past_script = script_done && n_frames > whole_end + 10;
   if (!pause && !too_long && !past_script) {
@@ -283,37 +295,39 @@ bool AudioStream::Impl::cut_if_due(bool at_end) {
     cut = segs.empty() ? n_frames : std::max(segs.back().first, 1);
   }
   cut = std::clamp(cut, 1, std::max(n_frames, 1));
+  next_word += whole_words;
+  ps_end_utt(ps());
+  firm_up_to(segs, cut);
+  restart_utterance();
+  return true;
+}
+
+// The path's phones before frame `cut` of the utterance become firm (silence to the cut), and the
+// utterance's audio before it is dropped.
+void AudioStream::Impl::firm_up_to(const std::vector<PathSegment>& segs, int cut) {
   std::vector<TimedPhone> firm = timed(segs, cut);
   const double cut_s = seconds(utt_begin) + boundary_offset_s + cut * kFrame;
   firm.push_back({"SIL", firm.empty() ? cut_s : firm.back().end, cut_s});  // to the cut (nothing if it ends there)
   frames->add_firm(firm);
   frames->set_tentative({});
-  next_word += whole_words;
-  ps_end_utt(ps());
   const std::size_t cut_samples = std::min(utt_pcm.size(), static_cast<std::size_t>(cut) * kSamplesPerFrame);
   utt_pcm.erase(utt_pcm.begin(), utt_pcm.begin() + static_cast<std::ptrdiff_t>(cut_samples));
   utt_begin += cut_samples;
+}
+
+// A new utterance (start_utterance) over the audio the last one left.
+void AudioStream::Impl::restart_utterance() {
   start_utterance();
   if (!utt_pcm.empty() && ps_process_raw(ps(), utt_pcm.data(), utt_pcm.size(), FALSE, FALSE) < 0)
     fail(ErrorCode::internal, "PocketSphinx failed on the audio", "streaming");
-  return true;
 }
 
-// Ends the utterance where the audio has reached (a new line): all of its path becomes firm. The
-// next start_utterance() decodes what is left of a PocketSphinx frame.
+// Ends the utterance where the audio has reached (a new line): all of its path becomes firm.
 void AudioStream::Impl::cut_here() {
-  const int n_frames = static_cast<int>(utt_pcm.size() / kSamplesPerFrame);
   std::vector<PathSegment> segs = path();
   ps_end_utt(ps());
   if (auto final_path = path(); !final_path.empty()) segs = std::move(final_path);
-  std::vector<TimedPhone> firm = timed(segs, n_frames);
-  const double cut_s = seconds(utt_begin) + boundary_offset_s + n_frames * kFrame;
-  firm.push_back({"SIL", firm.empty() ? cut_s : firm.back().end, cut_s});
-  frames->add_firm(firm);
-  frames->set_tentative({});
-  const std::size_t cut_samples = static_cast<std::size_t>(n_frames) * kSamplesPerFrame;
-  utt_pcm.erase(utt_pcm.begin(), utt_pcm.begin() + static_cast<std::ptrdiff_t>(cut_samples));
-  utt_begin += cut_samples;
+  firm_up_to(segs, static_cast<int>(utt_pcm.size() / kSamplesPerFrame));
 }
 
 // The frames due now (none when the caller does not take them).
@@ -505,9 +519,7 @@ Result<void> AudioStream::set_script(SpeechEngine& speech, const std::string& sc
       s.next_word = 0;
       s.config.script = script;
     }
-    s.start_utterance();
-    if (!s.utt_pcm.empty() && ps_process_raw(s.ps(), s.utt_pcm.data(), s.utt_pcm.size(), FALSE, FALSE) < 0)
-      fail(ErrorCode::internal, "PocketSphinx failed on the audio", "streaming");
+    s.restart_utterance();  // what is left of a PocketSphinx frame
     if (refused) throw Exception(*refused);
   });
 }
