@@ -91,6 +91,25 @@ inline bool is_hesitation(std::string_view w) {
   return std::find(std::begin(kHesitations), std::end(kHesitations), w) != std::end(kHesitations);
 }
 
+// Retakes the robust word grammar allows between script words: the word before said again, or
+// the word before or after cut off after its first phones ("mon- montreal"). Their dictionary
+// entries are the project's own; they are the script's words, said outside its order.
+inline constexpr std::string_view kAgainEntry = "persona-again-";  // + the word
+inline constexpr std::string_view kPartEntry = "persona-part-";    // + phones kept + "-" + the word
+inline bool is_retake(std::string_view entry) {
+  return entry.substr(0, kAgainEntry.size()) == kAgainEntry || entry.substr(0, kPartEntry.size()) == kPartEntry;
+}
+// How a retake is listed among the speech outside the script: "montreal", or "montreal-" cut off.
+inline std::string retake_text(std::string_view entry) {
+  if (entry.substr(0, kAgainEntry.size()) == kAgainEntry) return std::string(entry.substr(kAgainEntry.size()));
+  entry.remove_prefix(kPartEntry.size());
+  return std::string(entry.substr(entry.find('-') + 1)) + "-";
+}
+inline std::string again_entry(std::string_view word) { return std::string(kAgainEntry) + std::string(word); }
+inline std::string part_entry(std::string_view word, std::size_t phones) {
+  return std::string(kPartEntry) + std::to_string(phones) + "-" + std::string(word);
+}
+
 inline std::string lower(std::string s) {
   for (auto& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
   return s;
@@ -126,6 +145,17 @@ struct ScriptWord {
   std::string dict;    // the decoder's dictionary entry
   std::vector<std::string> phones;
   std::vector<std::string> alts;  // further entries the word grammar may choose instead (variants)
+  // Set in a second round of the passes (second_round, mismatch.cpp) where recognition heard the
+  // audio part from the script (with_heard_words):
+  // a word heard where the script has none, placed in the grammar between its neighbours...
+  bool unscripted = false;
+  // ... or the entry of a word heard in this one's place, which the grammar may take instead.
+  std::string heard_instead;
+  // Set in that second round on every script word: the grammar may take it again, or cut off,
+  // after it (retakes; not in the first round, where they would cost clean speech its fit).
+  bool retakes = false;
+  // Whether the audio has a word the script lacks here (as the grammar chose).
+  bool outside_script() const { return unscripted || (!heard_instead.empty() && dict == heard_instead); }
 };
 
 // Decoders of one thread.
@@ -190,21 +220,34 @@ struct SpeechEngine::Impl {
     bool aligned = false;
     double gap = 0;            // per frame below free phone decoding (when referenced)
     bool referenced = false;   // the free phone reference pass ran
+    double reference_per_frame = 0;  // its score
     double score_per_frame = 0;
     double unaligned = 0;
     double found = 1;  // share of the script's words found in the audio
     std::string route;
+    std::vector<ScriptWord> words;  // the words as aligned: each with the entry the grammar chose
+    std::vector<std::pair<double, double>> non_speech;  // stretches between words taken for non-speech (seconds)
+    std::size_t retakes = 0;  // retakes the path took (second round)
   };
+  // `check`: the mismatch test, and where the result is in doubt, a second round (second_round)
+  // with retakes and the words recognition heard; `first`: this is that round, whose mismatch
+  // reference is the first round's.
   TranscriptResult transcript(Decoders& d, std::vector<ScriptWord> words, const std::vector<int16_t>& pcm, bool check,
-                              std::vector<int>* frame_codebook = nullptr);
+                              std::vector<int>* frame_codebook = nullptr, const TranscriptResult* first = nullptr);
 
   // mismatch.cpp: whether a script fits its audio.
   static std::vector<char> loud_frames(const std::vector<int16_t>& pcm);
   template <class Spans>
   static double unaligned_share(const std::vector<int16_t>& pcm, const Spans& spans);
-  void find_unscripted(Decoders& d, const std::vector<int16_t>& pcm, const std::vector<TimedWord>& words,
-                       const Gaps& gaps, TranscriptResult& r);
+  void find_unscripted(Decoders& d, const std::vector<int16_t>& pcm, const std::vector<ScriptWord>& script,
+                       const std::vector<TimedWord>& words, const Gaps& gaps, TranscriptResult& r);
+  std::optional<std::vector<ScriptWord>> with_heard_words(Decoders& d, const std::vector<ScriptWord>& words,
+                                                          const std::vector<int16_t>& pcm, const TranscriptResult& first);
+  std::optional<TranscriptResult> second_round(Decoders& d, const std::vector<ScriptWord>& words,
+                                               const std::vector<int16_t>& pcm, const TranscriptResult& first,
+                                               bool recognise, std::vector<int>* frame_codebook);
   void name_hesitation_runs(Decoders& d, const std::vector<int16_t>& pcm, std::vector<UnscriptedSpeech>& unscripted);
+  std::string heard_words_over(Decoders& d, const std::vector<int16_t>& pcm, double start, double end);
   static std::pair<double, double> speech_extent(const std::vector<int16_t>& pcm);
   bool fits(const TranscriptResult& tr) const;
 

@@ -29,8 +29,6 @@ bool SpeechEngine::Impl::align_long(const AudioClip& clip, const std::vector<std
   const double max_s = std::min(cfg.max_utterance_s, kWindowS);
   const double total = clip.duration();
   std::vector<ScriptWord> words;
-  std::vector<bool> sil_before;
-  std::vector<TimedWord> spans;
   std::vector<std::size_t> cut_word{0};
   std::vector<double> cut_time{0.0};
   double gscore = 0;
@@ -41,7 +39,6 @@ bool SpeechEngine::Impl::align_long(const AudioClip& clip, const std::vector<std
     words = prepare(*d, text, &rep);
     if (words.empty()) fail(ErrorCode::invalid_argument, "no word of the script can be pronounced");
     const std::size_t n = words.size();
-    sil_before.assign(n + 1, false);
     // Windows of at most max_s: the word grammar's cost per frame grows with its length, so a
     // whole-file grammar would be quadratic. Each window's grammar may end after any word; the
     // window is kept up to its last pause (1 s or more before its end) and the next starts there.
@@ -95,12 +92,7 @@ bool SpeechEngine::Impl::align_long(const AudioClip& clip, const std::vector<std
         }
         if (keep == 0) return false;  // no pause to cut at
       }
-      for (std::size_t k = 0; k < keep; ++k) {
-        words[k0 + k] = sub[k];
-        spans.push_back({sp[k].word, sp[k].start + t0, sp[k].end + t0, 1.0});
-        sil_before[k0 + k] = sil_before[k0 + k] || sb[k];
-      }
-      if (finished) sil_before[n] = last ? sb[keep] : true;
+      std::copy(sub.begin(), sub.begin() + static_cast<std::ptrdiff_t>(keep), words.begin() + static_cast<std::ptrdiff_t>(k0));
       gscore += score * (double(keep) / double(done));
       frames += nf * (double(keep) / double(done));
       // The kept part is cut again at pauses into pieces of ~kPieceS: the state alignment scores
@@ -127,7 +119,6 @@ bool SpeechEngine::Impl::align_long(const AudioClip& clip, const std::vector<std
       cut_word.push_back(k0 + keep);
       cut_time.push_back(cut);
     }
-    tr.unaligned = unaligned_share(clip.to_int16(), spans);
   }
   tr.aligned = true;
   tr.route = "state-alignment";
@@ -138,42 +129,36 @@ bool SpeechEngine::Impl::align_long(const AudioClip& clip, const std::vector<std
     auto e = std::min(clip.samples.size(), static_cast<std::size_t>(std::llround(cut_time[i + 1] * kSpeechRate)));
     utts.push_back({b, e});
   }
-  // Free phone decoding as the mismatch reference, summed over the pieces, only when needed.
-  std::vector<int32> pscores(utts.size(), 0);
-  std::vector<int> pframes(utts.size(), 0);
-  const bool check = tr.score_per_frame < cfg.reference_below_per_frame;
+  // Each piece goes through the short clips' passes (transcript: the robust word grammar, speech
+  // outside the script, the mismatch test); their figures add up to the file's.
+  std::vector<TranscriptResult> results(utts.size());
   pieces = run_pieces(clip, utts, [&](Decoders& d, const std::vector<int16_t>& pcm, std::size_t i) {
     const std::size_t w0 = cut_word[i], w1 = cut_word[i + 1];
     std::vector<ScriptWord> pw(words.begin() + static_cast<std::ptrdiff_t>(w0), words.begin() + static_cast<std::ptrdiff_t>(w1));
-    // A piece starts and ends inside a pause (the file's first and last gaps as found).
-    std::vector<bool> sb(sil_before.begin() + static_cast<std::ptrdiff_t>(w0), sil_before.begin() + static_cast<std::ptrdiff_t>(w1) + 1);
-    sb.front() = i == 0 ? sil_before.front() : true;
-    sb.back() = i + 1 == utts.size() ? sil_before.back() : true;
     for (auto& w : pw) {  // letter-to-sound and flite entries exist only in the first decoder's dictionary
       w.alts.clear();
       ensure_word(d, w.dict, join_ws(w.phones));
     }
-    Piece out;
-    if (!align_states(d, pw, sb, pcm, out)) {
-      log::debug("state alignment failed on piece {}; aligning it on its own", i);
-      auto r = transcript(d, pw, pcm, false);
-      if (!r.aligned) fail(ErrorCode::internal, "a piece of the script could not be aligned");
-      out = std::move(r.piece);
-    }
-    if (check) {
-      phones(d, pcm, &pscores[i]);
-      pframes[i] = ps_get_n_frames(d.aligner.get());
-    }
-    return out;
+    results[i] = transcript(d, pw, pcm, true);
+    if (!results[i].aligned) fail(ErrorCode::internal, "a piece of the script could not be aligned");
+    return std::move(results[i].piece);
   });
-  if (check) {
-    double p = 0;
-    for (auto v : pscores) p += v;
-    int all = 0;
-    for (auto f : pframes) all += f;
-    tr.gap = all > 0 ? p / all - tr.score_per_frame : 0.0;
-    tr.referenced = true;
+  // The file's figures: the gap over the pieces' frames (0 where a piece scored too well to need
+  // the reference), the unaligned share over their time, the words found over the script.
+  double gap = 0, gap_frames = 0, unaligned = 0, loud = 0, found = 0;
+  for (std::size_t i = 0; i < utts.size(); ++i) {
+    const double frames_i = double(utts[i].end - utts[i].begin) / kSpeechRate / kFrame;
+    const double words_i = double(cut_word[i + 1] - cut_word[i]);
+    gap += results[i].gap * frames_i;
+    gap_frames += frames_i;
+    tr.referenced = tr.referenced || results[i].referenced;
+    unaligned += results[i].unaligned * frames_i;
+    loud += frames_i;
+    found += results[i].found * words_i;
   }
+  tr.gap = gap_frames > 0 ? gap / gap_frames : 0.0;
+  tr.unaligned = loud > 0 ? unaligned / loud : 0.0;
+  tr.found = words.empty() ? 0.0 : found / double(words.size());
   log::info("aligned {:.0f} s of audio to its script in {} pieces cut at pauses", total, utts.size());
   return true;
 }

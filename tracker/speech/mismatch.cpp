@@ -2,8 +2,10 @@
 // as silence, what the robust grammar left outside the script, where the speech lies, and the
 // test that combines these with the score gap.
 #include <cmath>
+#include <cstdlib>
 
 #include "engine_impl.h"
+#include "persona/core/edit_path.h"
 
 namespace persona {
 using namespace speech::detail;
@@ -74,8 +76,11 @@ constexpr double kMinHeardConfidence = 0.6;
 // unaligned speech, the rest is non-speech and explained. Hesitations are speech outside the
 // script too (a script of one word over a sentence must not pass as "hi, um um um").
 // Sets r.unaligned and r.found.
+// Words where the audio has one the script lacks (ScriptWord::outside_script) are speech outside
+// the script too, and are not counted among the script's words.
 void SpeechEngine::Impl::find_unscripted(Decoders& d, const std::vector<int16_t>& pcm,
-                                         const std::vector<TimedWord>& words, const Gaps& gaps, TranscriptResult& r) {
+                                         const std::vector<ScriptWord>& script, const std::vector<TimedWord>& words,
+                                         const Gaps& gaps, TranscriptResult& r) {
   const std::vector<char> loud = loud_frames(pcm);
   const std::size_t n = loud.size();
   std::vector<char> covered(n, 0);
@@ -83,14 +88,16 @@ void SpeechEngine::Impl::find_unscripted(Decoders& d, const std::vector<int16_t>
     return std::pair{static_cast<std::size_t>(std::max(0.0, b / kFrame)),
                      static_cast<std::size_t>(std::clamp(e / kFrame, 0.0, double(n)))};
   };
-  std::size_t found = 0;
-  for (const auto& w : words) {
-    if (!w.in_audio) continue;
+  std::size_t found = 0, scripted = 0;
+  for (std::size_t k = 0; k < words.size(); ++k) {
+    const bool outside = k < script.size() && script[k].outside_script();
+    if (k >= script.size() || !script[k].unscripted) ++scripted;
+    if (!words[k].in_audio || outside) continue;
     ++found;
-    auto [b, e] = frames_of(w.start, w.end);
+    auto [b, e] = frames_of(words[k].start, words[k].end);
     for (auto f = b; f < e; ++f) covered[f] = 1;
   }
-  r.found = words.empty() ? 0.0 : double(found) / double(words.size());
+  r.found = scripted == 0 ? 0.0 : double(found) / double(scripted);
   // `speech`: the run holds [SPEECH] (+SPN+ scored above silence and +NSN+ there).
   auto check_stretch = [&](double b_s, double e_s, bool speech_token) {
     auto [b, e] = frames_of(b_s, e_s);
@@ -111,17 +118,23 @@ void SpeechEngine::Impl::find_unscripted(Decoders& d, const std::vector<int16_t>
       if (speech) r.piece.unscripted.push_back({b_s, e_s, text});
       log::debug("gap {:.2f}-{:.2f} s ({} loud frames): {}", b_s, e_s, n_loud, speech ? "heard '" + text + "'" : "non-speech");
     }
-    if (!speech)
+    if (!speech) {
+      r.non_speech.emplace_back(b_s, e_s);
       for (auto f = b; f < e; ++f) covered[f] = 1;
+    }
   };
   for (const auto& gap : gaps) {
     double b = -1, e = -1;
     bool speech_token = false;
     for (const auto& t : gap) {
-      if (!is_filler(t.dict)) {  // a hesitation: speech outside the script, and the end of a run
+      if (!is_filler(t.dict)) {  // a hesitation or a retake: speech outside the script, and the end of a run
         if (b >= 0) check_stretch(b, e, speech_token);
         b = -1;
         speech_token = false;
+        if (is_retake(t.dict)) {  // the script's own words, said again: explained
+          auto [rb, re] = frames_of(t.start, t.end);
+          for (auto f = rb; f < re; ++f) covered[f] = 1;
+        }
         continue;
       }
       if (b < 0) b = t.start;
@@ -137,6 +150,21 @@ void SpeechEngine::Impl::find_unscripted(Decoders& d, const std::vector<int16_t>
     if (!covered[i]) ++left;
   }
   r.unaligned = n_loud ? double(left) / double(n_loud) : 0.0;
+}
+
+// The words recognition hears in `start`-`end` s of `pcm` with kMinHeardConfidence or more,
+// hesitations aside ("" for none).
+std::string SpeechEngine::Impl::heard_words_over(Decoders& d, const std::vector<int16_t>& pcm, double start, double end) {
+  const auto s0 = std::min(pcm.size(), static_cast<std::size_t>(std::max(0.0, start) * kSpeechRate));
+  const auto s1 = std::min(pcm.size(), static_cast<std::size_t>(std::max(0.0, end) * kSpeechRate));
+  const std::vector<int16_t> part(pcm.begin() + static_cast<std::ptrdiff_t>(s0), pcm.begin() + static_cast<std::ptrdiff_t>(std::max(s0, s1)));
+  std::vector<std::string> entries;
+  std::string text;
+  for (const auto& w : decode_words(recognizer(d), part, entries).words) {
+    log::debug("{:.2f}-{:.2f} s: heard '{}' ({:.2f})", start, end, w.word, w.confidence);
+    if (w.confidence >= kMinHeardConfidence && !is_hesitation(w.word)) text += (text.empty() ? "" : " ") + w.word;
+  }
+  return text;
 }
 
 // Hesitations outside the script that follow each other: where an actor added a phrase, the robust
@@ -162,21 +190,178 @@ void SpeechEngine::Impl::name_hesitation_runs(Decoders& d, const std::vector<int
       run.heard += " " + unscripted[k].heard;
     }
     if (j - i >= kMinRun) {
-      const auto s0 = std::min(pcm.size(), static_cast<std::size_t>(std::max(0.0, run.start) * kSpeechRate));
-      const auto s1 = std::min(pcm.size(), static_cast<std::size_t>(std::max(0.0, run.end) * kSpeechRate));
-      const std::vector<int16_t> part(pcm.begin() + static_cast<std::ptrdiff_t>(s0), pcm.begin() + static_cast<std::ptrdiff_t>(s1));
-      std::vector<std::string> entries;
-      std::string text;
-      for (const auto& w : decode_words(recognizer(d), part, entries).words) {
-        log::debug("hesitations {:.2f}-{:.2f} s: heard '{}' ({:.2f})", run.start, run.end, w.word, w.confidence);
-        if (w.confidence >= kMinHeardConfidence && !is_hesitation(w.word)) text += (text.empty() ? "" : " ") + w.word;
-      }
-      if (!text.empty()) run.heard = text;
+      if (std::string text = heard_words_over(d, pcm, run.start, run.end); !text.empty()) run.heard = text;
     }
     out.push_back(std::move(run));
     i = j;
   }
   unscripted = std::move(out);
+}
+
+// The script's words with what recognition heard where the audio parts from them: where an actor
+// added or changed a word, the grammar stretches its neighbours over it and the line scores as
+// badly as another line's script would ("steady" dropped from a script: 19/frame below free phone
+// decoding). Recognition over the line is set against the script word by word, by pronunciation
+// (so "two" matches "to"). When most of the script is heard (min_words_found), the confident words
+// heard between script words join it there (ScriptWord::unscripted) and one heard in a script
+// word's place may replace it (heard_instead). nullopt: recognition did not hear the script.
+std::optional<std::vector<ScriptWord>> SpeechEngine::Impl::with_heard_words(Decoders& d,
+                                                                           const std::vector<ScriptWord>& words,
+                                                                           const std::vector<int16_t>& pcm,
+                                                                           const TranscriptResult& first) {
+  ps_decoder_t* rec = recognizer(d);
+  std::vector<std::string> entries;
+  const Piece heard = decode_words(rec, pcm, entries);
+  auto pronunciation = [&](const std::string& entry) {
+    std::string p;
+    if (char* s = ps_lookup_word(rec, entry.c_str())) {
+      p = s;
+      std::free(s);
+    }
+    return p;
+  };
+  const bool script_hesitates = std::any_of(words.begin(), words.end(), [](const ScriptWord& w) { return is_hesitation(w.text); });
+  std::vector<std::string> ref, hyp;
+  std::vector<std::size_t> heard_index;  // hyp -> heard.words (hesitations the grammar has loops for left out)
+  for (const auto& w : words) ref.push_back(join_ws(w.phones));
+  for (std::size_t i = 0; i < heard.words.size(); ++i) {
+    if (!script_hesitates && is_hesitation(heard.words[i].word)) continue;
+    hyp.push_back(pronunciation(strip_variant(entries[i])));
+    heard_index.push_back(i);
+  }
+  const EditPath path = edit_path(ref, hyp);
+  if (double(path.matches) < cfg.min_words_found * double(words.size())) {
+    log::debug("recognition heard {} of the script's {} words: not the script", path.matches, words.size());
+    return std::nullopt;
+  }
+  // A heard word is proposed when recognition is confident of it and it does not lie in a stretch
+  // the first round took for non-speech (recognition over the stretch alone heard no word there):
+  // a cough heard as "if" within the line.
+  const auto confident = [&](std::size_t j) {
+    const TimedWord& w = heard.words[heard_index[j]];
+    double in_noise = 0;
+    for (auto [b, e] : first.non_speech) in_noise += std::max(0.0, std::min(e, w.end) - std::max(b, w.start));
+    return w.confidence >= kMinHeardConfidence && in_noise < 0.5 * (w.end - w.start);
+  };
+  const auto heard_word = [&](std::size_t j) {
+    ScriptWord s;
+    s.text = heard.words[heard_index[j]].word;
+    s.dict = entries[heard_index[j]];
+    s.phones = split_ws(pronunciation(s.dict));
+    ensure_word(d, s.dict, join_ws(s.phones));
+    return s;
+  };
+  std::vector<ScriptWord> out;
+  std::size_t next = 0;
+  const auto insert_heard = [&](std::size_t upto) {
+    for (; next < upto; ++next) {
+      if (!confident(next)) continue;
+      out.push_back(heard_word(next));
+      out.back().unscripted = true;
+    }
+  };
+  for (std::size_t i = 0; i < words.size(); ++i) {
+    ScriptWord w = words[i];
+    if (const long j = path.ref_to_hyp[i]; j >= 0) {
+      const auto ju = static_cast<std::size_t>(j);
+      insert_heard(ju);
+      if (ref[i] != hyp[ju] && confident(ju)) w.heard_instead = heard_word(ju).dict;
+      next = ju + 1;
+    }
+    out.push_back(std::move(w));
+  }
+  insert_heard(hyp.size());
+  std::string said;
+  for (const auto& w : out)
+    said += (said.empty() ? "" : " ") + (w.unscripted ? "+" + w.text : w.text) +
+            (w.heard_instead.empty() ? "" : "/" + strip_variant(w.heard_instead));
+  log::debug("script against recognition ({} of {} words heard): {}", path.matches, words.size(), said);
+  return out;
+}
+
+// A second round of the passes before a doubtful first round is kept or the script thrown away
+// (transcript): every script word may be taken again or cut off after it (retakes), and, with
+// `recognise`, the words recognition heard outside the script join the grammar (with_heard_words).
+// It stands where it fits and the first round does not, or where its path scores better. Heard
+// words the path took are speech outside the script, with their phones (the face says what is
+// said); a script word replaced by one is not in the audio.
+std::optional<SpeechEngine::Impl::TranscriptResult> SpeechEngine::Impl::second_round(
+    Decoders& d, const std::vector<ScriptWord>& words, const std::vector<int16_t>& pcm, const TranscriptResult& first,
+    bool recognise, std::vector<int>* frame_codebook) {
+  if (words.empty()) return std::nullopt;
+  std::vector<ScriptWord> script = words;
+  if (recognise) {
+    auto heard = with_heard_words(d, words, pcm, first);
+    if (!heard) return std::nullopt;
+    script = std::move(*heard);
+  }
+  for (auto& w : script) w.retakes = !w.unscripted;
+  TranscriptResult r = transcript(d, script, pcm, true, frame_codebook, &first);
+  // Its grammar holds the first round's, so a worse score means the beam lost the better path in
+  // the larger grammar (seen on clean 8 kHz speech with retakes in the first round); and it must
+  // not leave more of the speech unexplained (mfa_internalsil: 0.1/frame better, 26% -> 34%).
+  const bool better =
+      !fits(first) || (r.score_per_frame > first.score_per_frame && r.unaligned <= first.unaligned);
+  log::debug("second round{}: {}fits, {:.1f}/frame (first {:.1f}), {:.0f}% unaligned (first {:.0f}%)",
+             recognise ? " with recognition" : "", fits(r) ? "" : "not ", r.score_per_frame, first.score_per_frame,
+             100 * r.unaligned, 100 * first.unaligned);
+  if (!fits(r) || !better || r.piece.words.size() != r.words.size()) return std::nullopt;
+  // Back to the script's words; what the path took of the heard ones is speech outside the script.
+  constexpr double kTouching = 0.15;  // seconds between two heard words listed as one stretch
+  std::vector<TimedWord> script_words;
+  std::vector<UnscriptedSpeech> outside;
+  for (std::size_t k = 0; k < r.words.size(); ++k) {
+    const ScriptWord& w = r.words[k];
+    TimedWord t = r.piece.words[k];
+    if (w.outside_script() && t.in_audio) {
+      const std::string text = w.unscripted ? w.text : strip_variant(w.heard_instead);
+      if (!outside.empty() && t.start - outside.back().end <= kTouching) {
+        outside.back().end = t.end;
+        outside.back().heard += " " + text;
+      } else {
+        outside.push_back({t.start, t.end, text});
+      }
+    }
+    if (w.unscripted) continue;
+    if (w.outside_script()) {
+      t.in_audio = false;
+      t.end = t.start;
+    }
+    script_words.push_back(t);
+  }
+  if (outside.empty() && r.retakes == 0) return std::nullopt;  // the path took nothing new: the first round stands
+  r.piece.words = std::move(script_words);
+  // A heard stretch and hesitations touching it are one stretch, named by recognition over it (the
+  // grammar may take the end of an added phrase as a hesitation: "my old" + "um" for "my old friend").
+  std::vector<std::pair<UnscriptedSpeech, bool>> all;  // bool: heard words
+  for (auto& u : r.piece.unscripted) all.emplace_back(std::move(u), false);
+  for (auto& u : outside) all.emplace_back(std::move(u), true);
+  std::sort(all.begin(), all.end(), [](const auto& a, const auto& b) { return a.first.start < b.first.start; });
+  r.piece.unscripted.clear();
+  for (std::size_t i = 0; i < all.size();) {
+    std::size_t j = i + 1;
+    bool heard_words = all[i].second, hesitations = is_hesitation(all[i].first.heard);
+    const auto joins = [&](std::size_t k) {
+      return all[k].first.start - all[k - 1].first.end <= kTouching &&
+             (all[k].second || is_hesitation(all[k].first.heard)) && (all[k - 1].second || is_hesitation(all[k - 1].first.heard));
+    };
+    for (; j < all.size() && joins(j); ++j) {
+      heard_words = heard_words || all[j].second;
+      hesitations = hesitations || is_hesitation(all[j].first.heard);
+    }
+    UnscriptedSpeech run = all[i].first;
+    for (std::size_t k = i + 1; k < j; ++k) {
+      run.end = all[k].first.end;
+      run.heard += " " + all[k].first.heard;
+    }
+    if (heard_words && hesitations) {
+      if (std::string text = heard_words_over(d, pcm, run.start, run.end); !text.empty()) run.heard = text;
+    }
+    r.piece.unscripted.push_back(std::move(run));
+    i = j;
+  }
+  r.words = words;
+  return r;
 }
 
 // Whether a transcript alignment fits its audio (else the script does not match it).

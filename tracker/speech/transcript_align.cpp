@@ -28,15 +28,28 @@ constexpr double kBandS = 0.3;
 // it). A hesitation the script lacks, or a skipped script word, costs 1e-20 (~ -450): at 1e-3
 // hesitations took coughs and parts of words, at 1e-6 skips took words behind a cough (the
 // spliced-noise test: 70.9% of boundaries within 20 ms of the truth at 1e-6, 81.5% at 1e-20).
+// Retakes (a script word said again, or cut off after 2 or 3 phones) cost as much as a
+// hesitation.
 constexpr double kSilenceP = 0.5;
 constexpr double kNoiseP = 1e-3;   // [NOISE] (+NSN+): breaths, clicks, coughs
 constexpr double kSpeechP = 1e-4;  // [SPEECH] (+SPN+): speech the script does not hold
 constexpr double kHesitationP = 1e-20;
 constexpr double kSkipP = 1e-20;
+constexpr double kRetakeP = 1e-30;
+constexpr std::size_t kPartPhones[] = {2, 3};  // a cut-off start keeps this many phones (of a longer word)
+// Words recognition heard where the audio parts from the script (with_heard_words) are only
+// proposals: recognition hears words in coughs ("if", 0.8 s of cough, in the spliced-noise test)
+// and mishears words that are there ("on" for "all"). A heard word the script lacks costs what a
+// variant does, passing over it nothing; one heard in a script word's place costs what a skip
+// does. The acoustic score has to want them.
+constexpr double kHeardP = 1e-8;
+constexpr double kInsteadP = 1e-20;
 
 // The robust word grammar: one state per gap (before word k, k = 0..n; n final), each with loops
-// of silence, the model's noise fillers and the hesitations the script lacks; word k leads from
-// state k to k + 1, or is skipped. Returns the final state.
+// of silence, the model's noise fillers, the hesitations the script lacks and retakes (word k - 1
+// again, words k - 1 and k cut off); word k leads from state k to k + 1, or is skipped. Retakes
+// follow the take of the script (a path paying for them before it would fall out of the beam
+// before the take that counts). Returns the final state.
 int robust_grammar(fsg_model_t* fsg, logmath_t* lmath, const std::vector<ScriptWord>& words) {
   std::vector<std::pair<int, int32>> loops = {{fsg_model_word_add(fsg, "<sil>"), logmath_log(lmath, kSilenceP)},
                                               {fsg_model_word_add(fsg, "[NOISE]"), logmath_log(lmath, kNoiseP)},
@@ -47,16 +60,58 @@ int robust_grammar(fsg_model_t* fsg, logmath_t* lmath, const std::vector<ScriptW
   }
   const int32 alt_lp = logmath_log(lmath, 1e-8);  // as in the plain grammar
   const int32 skip_lp = logmath_log(lmath, kSkipP);
+  const int32 heard_lp = logmath_log(lmath, kHeardP);
+  const int32 instead_lp = logmath_log(lmath, kInsteadP);
+  const int32 retake_lp = logmath_log(lmath, kRetakeP);
   const int n = static_cast<int>(words.size());
+  const auto add_parts = [&](int state, const ScriptWord& w) {
+    for (std::size_t m : kPartPhones)
+      if (m < w.phones.size())
+        fsg_model_trans_add(fsg, state, state, retake_lp, fsg_model_word_add(fsg, part_entry(w.text, m).c_str()));
+  };
   for (int k = 0; k <= n; ++k) {
     for (auto [wid, lp] : loops) fsg_model_trans_add(fsg, k, k, lp, wid);
+    if (k > 0 && words[static_cast<std::size_t>(k - 1)].retakes) {  // word k - 1 again, or cut off
+      const auto& before = words[static_cast<std::size_t>(k - 1)];
+      fsg_model_trans_add(fsg, k, k, retake_lp, fsg_model_word_add(fsg, again_entry(before.text).c_str()));
+      add_parts(k, before);
+    }
     if (k == n) break;
     const auto& w = words[static_cast<std::size_t>(k)];
-    fsg_model_trans_add(fsg, k, k + 1, 0, fsg_model_word_add(fsg, w.dict.c_str()));
+    if (w.retakes) add_parts(k, w);
     for (const auto& a : w.alts) fsg_model_trans_add(fsg, k, k + 1, alt_lp, fsg_model_word_add(fsg, a.c_str()));
+    if (!w.heard_instead.empty())
+      fsg_model_trans_add(fsg, k, k + 1, instead_lp, fsg_model_word_add(fsg, w.heard_instead.c_str()));
+    if (w.unscripted) {
+      fsg_model_trans_add(fsg, k, k + 1, heard_lp, fsg_model_word_add(fsg, w.dict.c_str()));
+      fsg_model_null_trans_add(fsg, k, k + 1, 0);
+      continue;
+    }
+    fsg_model_trans_add(fsg, k, k + 1, 0, fsg_model_word_add(fsg, w.dict.c_str()));
     fsg_model_null_trans_add(fsg, k, k + 1, skip_lp);
   }
   return n;
+}
+
+// A script word said again (its retake follows it in the grammar): the last take is the script's
+// word, and the ones before it, with what lies between, retakes in the gap before it. The grammar
+// can also put a word on the start of a hesitation and its real take after it, as a retake
+// ("faced" on a "hmm" in the hesitation test): the word's time is then right all the same.
+void last_take_counts(const std::vector<ScriptWord>& words, std::vector<TimedWord>& spans, Gaps& gaps) {
+  for (std::size_t k = 0; k < words.size() && k + 1 < gaps.size(); ++k) {
+    if (!spans[k].in_audio) continue;
+    auto& after = gaps[k + 1];
+    const std::string again = again_entry(words[k].text);
+    std::size_t last = after.size();
+    for (std::size_t j = 0; j < after.size(); ++j)
+      if (after[j].dict == again) last = j;
+    if (last == after.size()) continue;
+    gaps[k].push_back({again, spans[k].start, spans[k].end});
+    gaps[k].insert(gaps[k].end(), after.begin(), after.begin() + static_cast<std::ptrdiff_t>(last));
+    spans[k].start = after[last].start;
+    spans[k].end = after[last].end;
+    after.erase(after.begin(), after.begin() + static_cast<std::ptrdiff_t>(last) + 1);
+  }
 }
 
 }  // namespace
@@ -251,14 +306,15 @@ bool SpeechEngine::Impl::align_words(Decoders& d, std::vector<ScriptWord>& words
     ps_seg_frames(seg, &sf, &ef);
     if (w == "(NULL)" || w == "<s>" || w == "</s>" || ef < sf) continue;
     const auto is_word = [&](std::size_t k) {
-      return w == words[k].dict || std::find(words[k].alts.begin(), words[k].alts.end(), w) != words[k].alts.end();
+      return w == words[k].dict || w == words[k].heard_instead ||
+             std::find(words[k].alts.begin(), words[k].alts.end(), w) != words[k].alts.end();
     };
     // The next script word the path took (past the words it skipped), if this is one.
     std::size_t next = done;
     if (gaps)
       while (next < words.size() && !is_word(next)) ++next;
-    if (is_filler(w) || (gaps && next == words.size() && is_hesitation(strip_variant(w)))) {
-      // <sil>, [NOISE], ... between words (hesitations the script lacks, with the robust grammar)
+    if (is_filler(w) || (gaps && next == words.size() && (is_hesitation(strip_variant(w)) || is_retake(w)))) {
+      // <sil>, [NOISE], ... between words (hesitations the script lacks and retakes, with the robust grammar)
       sil_before[done] = true;
       if (pauses) {
         auto& p = (*pauses)[done];
@@ -291,7 +347,10 @@ bool SpeechEngine::Impl::align_words(Decoders& d, std::vector<ScriptWord>& words
     *prefix = done;
     return done > 0;
   }
-  if (gaps) skip_to(words.size(), frames * kFrame);
+  if (gaps) {
+    skip_to(words.size(), frames * kFrame);
+    last_take_counts(words, spans, *gaps);
+  }
   return done == words.size();  // fewer: the grammar did not fit
 }
 
@@ -309,8 +368,9 @@ bool SpeechEngine::Impl::align_states(Decoders& d, const std::vector<ScriptWord>
     int word;         // word index, or -1 for a silence or what the grammar put in a gap
     std::size_t n;    // phones
     std::size_t gap;  // a silence's place: before word `gap`
-    const GapToken* token = nullptr;  // with `gaps`: the gap's silence, noise or hesitation
-    bool hesitation() const { return token && !is_filler(token->dict); }
+    const GapToken* token = nullptr;  // with `gaps`: the gap's silence, noise, hesitation or retake
+    std::vector<std::string> phones = {};  // a retake's: the face says them
+    bool hesitation() const { return token && !is_filler(token->dict); }  // or a retake: speech outside the script
   };
   std::vector<Item> seq;
   in::ps_alignment_s* al = in::ps_alignment_init(dl->d2p);
@@ -337,8 +397,10 @@ bool SpeechEngine::Impl::align_states(Decoders& d, const std::vector<ScriptWord>
             ok = false;
             break;
           }
-          it.n = split_ws(pron).size();
+          it.phones = split_ws(pron);
+          it.n = it.phones.size();
           std::free(pron);
+          if (!is_retake(t.dict)) it.phones.clear();
         }
         ok = add(t.dict, it);
       }
@@ -425,7 +487,10 @@ bool SpeechEngine::Impl::align_states(Decoders& d, const std::vector<ScriptWord>
     for (std::size_t j = 0; j < it.n; ++j, ++i) {
       const int b = start[i], e = i + 1 < start.size() ? start[i + 1] : n_frames;
       // Silences, noises and hesitations are left out: they become SIL, where the face rests.
-      if (it.word < 0) continue;
+      if (it.word < 0) {
+        if (!it.phones.empty()) out.phones.push_back({it.phones[j], b * kFrame, e * kFrame});
+        continue;
+      }
       out.phones.push_back({words[static_cast<std::size_t>(it.word)].phones[j], b * kFrame, e * kFrame});
       if (frame_codebook)
         for (int f = b; f < e; ++f) (*frame_codebook)[static_cast<std::size_t>(f)] = cipid[i];
@@ -434,8 +499,9 @@ bool SpeechEngine::Impl::align_states(Decoders& d, const std::vector<ScriptWord>
     if (it.word >= 0)
       timed[static_cast<std::size_t>(it.word)] =
           TimedWord{words[static_cast<std::size_t>(it.word)].text, start[first] * kFrame, e * kFrame, 1.0};
-    else if (it.hesitation())  // a hesitation the script lacks: outside the script
-      out.unscripted.push_back({start[first] * kFrame, e * kFrame, strip_variant(it.token->dict)});
+    else if (it.hesitation())  // a hesitation the script lacks, or a retake: outside the script
+      out.unscripted.push_back({start[first] * kFrame, e * kFrame,
+                                is_retake(it.token->dict) ? retake_text(it.token->dict) : strip_variant(it.token->dict)});
   }
   for (std::size_t k = 0; k < words.size(); ++k) {
     if (timed[k]) out.words.push_back(*timed[k]);
@@ -503,7 +569,7 @@ Piece SpeechEngine::Impl::phones(Decoders& d, const std::vector<int16_t>& pcm, i
 // which aligns words it has just recognised, needs none.
 SpeechEngine::Impl::TranscriptResult SpeechEngine::Impl::transcript(Decoders& d, std::vector<ScriptWord> words,
                                                                     const std::vector<int16_t>& pcm, bool check,
-                                                                    std::vector<int>* frame_codebook) {
+                                                                    std::vector<int>* frame_codebook, const TranscriptResult* first) {
   TranscriptResult r;
   int32 gscore = 0;
   int frames = 0;
@@ -515,9 +581,17 @@ SpeechEngine::Impl::TranscriptResult SpeechEngine::Impl::transcript(Decoders& d,
   // searched for speech outside the script.
   Gaps gaps;
   bool robust = check && d.internal_ok;
+  const std::vector<ScriptWord> script = robust && !first ? words : std::vector<ScriptWord>{};  // as given
   if (robust) {
     for (std::string_view h : kHesitations)
       if (auto p = cmudict->find(std::string(h))) ensure_word(d, std::string(h), std::string(*p));
+    for (const auto& w : words) {
+      if (!w.retakes) continue;
+      ensure_word(d, again_entry(w.text), join_ws(w.phones));
+      for (std::size_t m : kPartPhones)
+        if (m < w.phones.size())
+          ensure_word(d, part_entry(w.text, m), join_ws({w.phones.begin(), w.phones.begin() + static_cast<std::ptrdiff_t>(m)}));
+    }
   }
   if (d.internal_ok) {
     std::vector<TimedWord> spans;
@@ -530,7 +604,10 @@ SpeechEngine::Impl::TranscriptResult SpeechEngine::Impl::transcript(Decoders& d,
     }
     if (ok) {
       r.piece.words = spans;
-      if (robust) find_unscripted(d, pcm, spans, gaps, r);
+      for (const auto& gap : gaps)
+        r.retakes += static_cast<std::size_t>(
+            std::count_if(gap.begin(), gap.end(), [](const GapToken& t) { return is_retake(t.dict); }));
+      if (robust) find_unscripted(d, pcm, words, spans, gaps, r);
       else r.unaligned = unaligned_share(pcm, spans);
     }
   } else {
@@ -543,10 +620,15 @@ SpeechEngine::Impl::TranscriptResult SpeechEngine::Impl::transcript(Decoders& d,
   }
   r.score_per_frame = frames > 0 ? double(gscore) / frames : 0.0;
   words_ms = clock.lap_ms();
-  if (check && r.score_per_frame < cfg.reference_below_per_frame) {
+  if (first && first->referenced) {  // the same audio: the first round's reference
+    r.reference_per_frame = first->reference_per_frame;
+    r.gap = r.reference_per_frame - r.score_per_frame;
+    r.referenced = true;
+  } else if (check && r.score_per_frame < cfg.reference_below_per_frame) {
     int32 pscore = 0;
     phones(d, pcm, &pscore);
-    r.gap = frames > 0 ? double(pscore - gscore) / frames : 0.0;
+    r.reference_per_frame = frames > 0 ? double(pscore) / frames : 0.0;
+    r.gap = r.reference_per_frame - r.score_per_frame;
     r.referenced = true;
     reference_ms = clock.lap_ms();
   }
@@ -575,6 +657,15 @@ SpeechEngine::Impl::TranscriptResult SpeechEngine::Impl::transcript(Decoders& d,
   }
   log::debug("transcript passes over {} frames: word grammar {:.1f} ms, reference {:.1f} ms, state alignment {:.1f} ms",
              frames, words_ms, reference_ms, clock.lap_ms());
+  r.words = std::move(words);
+  // A second round where the script fails the mismatch test or passes it only just (with what
+  // recognition hears: a word the actor added or changed), or where the audio holds speech outside
+  // it (without: a hesitation can be a retake).
+  if (robust && !first) {
+    const bool doubtful = !fits(r) || (r.referenced && r.gap > 0.5 * cfg.mismatch_per_frame);
+    if (doubtful || !r.piece.unscripted.empty())
+      if (auto again = second_round(d, script, pcm, r, doubtful, frame_codebook)) r = std::move(*again);
+  }
   return r;
 }
 }  // namespace persona

@@ -343,6 +343,31 @@ TEST(RobustScript, NoiseAndLongPausesBetweenAndInsideWordsAreAbsorbed) {
   EXPECT_GE(total.boundary_share(), 0.85);
 }
 
+// `s` (line `i` with things spliced in) and its clean line `c` aligned to the line's script.
+struct WithClean {
+  Alignment a, ref;
+  AlignReport rep;
+};
+WithClean with_clean_line(const Spliced& s, const Spliced& c, std::size_t i) {
+  WithClean out;
+  auto a = engine().align_transcript(clip_of(s), script_of(kLines[i]), &out.rep);
+  auto ref = engine().align_transcript(clip_of(c), script_of(kLines[i]));
+  if (!a || !ref) throw Exception(a ? ref.error() : a.error());
+  out.a = std::move(a.value());
+  out.ref = std::move(ref.value());
+  return out;
+}
+
+// Line `i`'s phones against its clean line's moved onto its clock, printed with what was listed.
+scoring::PhoneScore scored_against_clean(std::size_t i, const WithClean& w, const Spliced& s, const Spliced& c) {
+  std::string heard;
+  for (const auto& x : w.a.unscripted) heard += fmt::format("[{:.2f}-{:.2f} {}] ", x.start, x.end, x.heard);
+  const scoring::PhoneScore sc = scoring::score_phones(moved(w.ref.phones, c, s), w.a.phones, 0.020);
+  std::printf("line %zu: %s, unscripted %s; %.1f%% within 20 ms of the clean line's\n", i, w.rep.route.c_str(),
+              heard.c_str(), 100 * sc.boundary_share());
+  return sc;
+}
+
 TEST(RobustScript, HesitationsTheScriptLacksAreSpokenAndReported) {
   // "um" and "hmm" between the phrases, in the audio only; the script's words align as on the
   // clean line, and the hesitations are listed as speech outside the script.
@@ -360,16 +385,14 @@ TEST(RobustScript, HesitationsTheScriptLacksAreSpokenAndReported) {
     s.speech(say(kLines[i].phrases[2]));
     s.add_floor(3);
     const Spliced c = clean_line(i);
-    AlignReport rep;
-    auto a = engine().align_transcript(clip_of(s), script_of(kLines[i]), &rep);
-    auto ref = engine().align_transcript(clip_of(c), script_of(kLines[i]));
-    ASSERT_TRUE(a && ref);
+    const WithClean w = with_clean_line(s, c, i);
+    const auto& [a, ref, rep] = w;
     EXPECT_FALSE(rep.script_mismatch) << i;
-    EXPECT_EQ(count_in_audio(*a, false), 0u) << i;
+    EXPECT_EQ(count_in_audio(a, false), 0u) << i;
     std::string heard;
-    for (const auto& x : a->unscripted) heard += fmt::format("[{:.2f}-{:.2f} {}] ", x.start, x.end, x.heard);
+    for (const auto& x : a.unscripted) heard += fmt::format("[{:.2f}-{:.2f} {}] ", x.start, x.end, x.heard);
     for (double at : {um_at, hmm_at}) {
-      const bool listed = std::any_of(a->unscripted.begin(), a->unscripted.end(), [&](const UnscriptedSpeech& x) {
+      const bool listed = std::any_of(a.unscripted.begin(), a.unscripted.end(), [&](const UnscriptedSpeech& x) {
         return x.start < at + 0.6 && x.end > at;
       });
       if (listed) ++hesitations_listed;
@@ -378,17 +401,119 @@ TEST(RobustScript, HesitationsTheScriptLacksAreSpokenAndReported) {
     }
     // The hesitations' own phones are no boundaries of the clean line: a hypothesis phone there
     // is an insertion.
-    const scoring::PhoneScore sc = scoring::score_phones(moved(ref->phones, c, s), a->phones, 0.020);
-    std::printf("line %zu: %s, unscripted %s; %.1f%% within 20 ms of the clean line's\n", i, rep.route.c_str(),
-                heard.c_str(), 100 * sc.boundary_share());
-    add(total, sc);
+    add(total, scored_against_clean(i, w, s, c));
   }
   std::printf("lines with hesitations: %zu of %zu listed, %.1f%% of %zu boundaries within 20 ms of the clean lines' "
               "alignment\n",
               hesitations_listed, hesitations, 100 * total.boundary_share(), total.boundaries);
-  // Measured 7 of 8 listed (one "hmm" absorbed by a neighbouring word), 84.9% within 20 ms.
+  // Measured 8 of 8 listed, 90.4% within 20 ms (before retakes: 7 of 8, 84.9%). One "hmm" is
+  // listed by the name of the word after it ("background"), as a take of it before the one that
+  // counts: the second round's retakes beat the hesitation's prior there.
   EXPECT_GE(hesitations_listed, hesitations - 1);
   EXPECT_GE(total.boundary_share(), 0.80);
+}
+
+// `b` after `a`, `gap` s of quiet between.
+Spliced joined(Spliced a, const Spliced& b, double gap) {
+  a.nonspeech(quiet(gap));
+  const double t0 = a.now();
+  a.samples.insert(a.samples.end(), b.samples.begin(), b.samples.end());
+  for (auto p : b.truth) a.truth.push_back({p.phone, p.start + t0, p.end + t0});
+  for (double t : b.phrase_at) a.phrase_at.push_back(t + t0);
+  return a;
+}
+
+TEST(RobustScript, ALongTakeWithNoiseAndPausesHoldsInWindows) {
+  // The four noisy lines one after another, 1 s apart: 40 s, past max_utterance_s, so the script
+  // is aligned in windows and pieces (README "Long audio"), against the four clean lines together.
+  Spliced s = noisy_line(0, 1.0, 5.0), c = clean_line(0);
+  std::string script = script_of(kLines[0]);
+  const double pauses[][2] = {{2.0, 3.0}, {3.0, 1.5}, {1.5, 4.0}};
+  for (std::size_t i = 1; i < std::size(kLines); ++i) {
+    s = joined(s, noisy_line(i, pauses[i - 1][0], pauses[i - 1][1]), 1.0);
+    c = joined(c, clean_line(i), 1.0);
+    script += " " + script_of(kLines[i]);
+  }
+  const AudioClip clip = clip_of(s);
+  ASSERT_GT(clip.duration(), engine().config().max_utterance_s);
+  AlignReport rep, clean_rep;
+  auto a = engine().align_transcript(clip, script, &rep);
+  auto ref = engine().align_transcript(clip_of(c), script, &clean_rep);
+  ASSERT_TRUE(a && ref);
+  ASSERT_FALSE(clean_rep.script_mismatch);
+  const scoring::PhoneScore sc = scoring::score_phones(moved(ref->phones, c, s), a->phones, 0.020);
+  std::string heard;
+  for (const auto& x : a->unscripted) heard += fmt::format("[{:.2f}-{:.2f} {}] ", x.start, x.end, x.heard);
+  std::printf("long take (%.1f s): %s, %.0f%% unaligned, unscripted %s; %.1f%% of %zu within 20 ms of the clean "
+              "lines'\n",
+              clip.duration(), rep.route.c_str(), 100 * rep.unaligned_speech, heard.c_str(), 100 * sc.boundary_share(),
+              sc.boundaries);
+  EXPECT_FALSE(rep.script_mismatch) << (rep.warnings.empty() ? "" : rep.warnings.front());
+  EXPECT_EQ(count_in_audio(*a, false), 0u);
+  // Measured 97.3%, 5% unaligned, the three coughs listed as "uh" (with the plain grammar in the
+  // pieces: 96.6%, 23% unaligned, nothing listed).
+  EXPECT_GE(sc.boundary_share(), 0.85);
+  EXPECT_LE(rep.unaligned_speech, 0.10);
+  for (const auto& u : a->unscripted)
+    if (u.heard != "uh" && u.heard != "um" && u.heard != "hmm") ADD_FAILURE() << "heard '" << u.heard << "' at " << u.start;
+}
+
+// The start of `u` up to the end of its second spoken phone: a word cut off ("pl-" of "planks").
+synth::SynthUtterance cut_off(synth::SynthUtterance u) {
+  std::size_t spoken = 0;
+  for (std::size_t k = 0; k < u.phones.size(); ++k) {
+    if (u.phones[k].phone == "SIL" || ++spoken < 2) continue;
+    u.samples.resize(std::min(u.samples.size(), static_cast<std::size_t>(u.phones[k].end * kSpeechRate)));
+    u.phones.resize(k + 1);
+    break;
+  }
+  return u;
+}
+
+TEST(RobustScript, RetakesOfWordsAndCutOffStartsAreAbsorbed) {
+  // The last word of the second phrase said again on its own, and the third phrase's first word
+  // started and cut off after two phones, before the third phrase: the script's words align as on
+  // the clean line, and the repeated word is listed as speech outside the script (at either take:
+  // the last one is the script's). The cut-off start may be listed, or absorbed as non-speech.
+  scoring::PhoneScore total;
+  std::size_t repeats_listed = 0, cut_offs_listed = 0;
+  for (std::size_t i = 0; i < std::size(kLines); ++i) {
+    const std::string middle = kLines[i].phrases[1];
+    const std::string again = middle.substr(middle.rfind(' ') + 1);
+    Spliced s;
+    s.speech(say(kLines[i].phrases[0]));
+    s.nonspeech(quiet(0.4));
+    s.speech(say(kLines[i].phrases[1]));
+    s.nonspeech(quiet(0.5));
+    s.speech(say(again), false);
+    s.nonspeech(quiet(0.3));
+    const double cut_from = s.now();
+    s.speech(cut_off(say(kLines[i].phrases[2])), false);
+    const std::pair<double, double> at_cut{cut_from, s.now()};
+    s.nonspeech(quiet(0.3));
+    s.speech(say(kLines[i].phrases[2]));
+    s.add_floor(7);
+    const Spliced c = clean_line(i);
+    const WithClean w = with_clean_line(s, c, i);
+    const auto& [a, ref, rep] = w;
+    EXPECT_FALSE(rep.script_mismatch) << i << ": " << (rep.warnings.empty() ? "" : rep.warnings.front());
+    EXPECT_EQ(count_in_audio(a, false), 0u) << i;
+    std::string heard;
+    for (const auto& x : a.unscripted) heard += fmt::format("[{:.2f}-{:.2f} {}] ", x.start, x.end, x.heard);
+    if (std::any_of(a.unscripted.begin(), a.unscripted.end(), [&](const UnscriptedSpeech& x) { return x.heard == again; }))
+      ++repeats_listed;
+    else
+      ADD_FAILURE() << "line " << i << ": '" << again << "' said again is not listed: " << heard;
+    if (std::any_of(a.unscripted.begin(), a.unscripted.end(),
+                    [&](const UnscriptedSpeech& x) { return x.start < at_cut.second && x.end > at_cut.first; }))
+      ++cut_offs_listed;
+    add(total, scored_against_clean(i, w, s, c));
+  }
+  std::printf("retakes: %zu of %zu repeated words and %zu of %zu cut-off starts listed; %.1f%% of %zu boundaries "
+              "within 20 ms of the clean lines' alignment\n",
+              repeats_listed, std::size(kLines), cut_offs_listed, std::size(kLines), 100 * total.boundary_share(),
+              total.boundaries);
+  EXPECT_GE(total.boundary_share(), 0.85);
 }
 
 // A script edited by a few words against the audio of the unedited line.
@@ -426,7 +551,8 @@ TEST(RobustScript, WordsAddedDroppedOrChangedAreReportedAndTheRestAligned) {
     w.erase(w.begin() + 7, w.begin() + 9);  // punch for
     w.erase(w.begin() + 1);                 // juice
     edits.push_back({3, w, {}, {"juice", "punch", "for"}});
-    // A changed word: aligned over the spoken one, not reported yet (docs/speech.md); only
+    // A changed word: aligned over the spoken one and not reported where the script fits without
+    // doubt (recognition's second opinion runs only where it is in doubt, docs/speech.md); only
     // that it holds the rest of the line is asserted.
     w = words_of(kLines[1]);
     w[6] = "green";  // blue
@@ -452,7 +578,8 @@ TEST(RobustScript, WordsAddedDroppedOrChangedAreReportedAndTheRestAligned) {
       if (!w.in_audio) missing.push_back(w.word);
     std::string heard;
     for (const auto& x : a->unscripted) heard += fmt::format("[{:.2f}-{:.2f} {}] ", x.start, x.end, x.heard);
-    std::printf("'%s': not in audio '%s', unscripted %s\n", joined(e.script).c_str(), joined(missing).c_str(), heard.c_str());
+    std::printf("'%s': not in audio '%s', unscripted %s(gap %.1f/frame)\n", joined(e.script).c_str(),
+                joined(missing).c_str(), heard.c_str(), rep.score_gap_per_frame);
     std::vector<std::string> want_missing = e.not_in_audio;
     std::sort(want_missing.begin(), want_missing.end());
     std::sort(missing.begin(), missing.end());
@@ -485,12 +612,13 @@ TEST(RobustScript, WordsAddedDroppedOrChangedAreReportedAndTheRestAligned) {
   std::printf("edited scripts: %zu of %zu fell back; %zu of %zu spoken words the script lacks listed; %.1f%% of %zu "
               "boundaries within 20 ms of the unedited alignment\n",
               fallbacks, edits.size(), spoken_listed, spoken, 100 * total.boundary_share(), total.boundaries);
-  // Every script word the audio lacks is found (asserted above, per edit). Not yet the goal for
-  // spoken words the script lacks (docs/speech.md): measured 1 of 5 edits falling back (one word
-  // dropped from the script scores 19/frame below free phone decoding, over the 15 of the test)
-  // and 2 of 3 such words listed.
-  EXPECT_LE(fallbacks, 1u);
-  EXPECT_GE(2 * spoken_listed, spoken);
+  // Every script word the audio lacks is found (asserted above, per edit). Spoken words the script
+  // lacks: measured 3 of 4 listed ("juice" is taken by its neighbours, and recognition does not
+  // hear it either), and no edit falls back. Before recognition's second opinion
+  // (with_heard_words), dropping "steady" from the script fell back (19/frame below free phone
+  // decoding, over the 15 of the test).
+  EXPECT_EQ(fallbacks, 0u);
+  EXPECT_GE(spoken_listed + 1, spoken);
   EXPECT_GE(total.boundary_share(), 0.85);
 }
 

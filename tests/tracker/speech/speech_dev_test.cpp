@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -104,6 +105,17 @@ TEST(SpeechDev, RecognitionBeatsStockPocketsphinx) {
 TEST(SpeechRobust, ScriptsHoldThroughLaughterHesitationsAndCutOffs) {
   const fs::path dir = fs::path(PERSONA_SHARED_DATA_DIR) / "speech-robust";
   if (!fs::exists(dir / "transcripts.tsv")) GTEST_SKIP() << "no " << dir << " (shared evaluation data)";
+  // How many tokens of the annotation the script lacks (cut-off starts, repeats, hesitations, laughter).
+  std::map<std::string, std::size_t> annotated_tokens;
+  {
+    std::ifstream ann(dir / "annotated.tsv");
+    for (std::string l; std::getline(ann, l);)
+      if (const auto t = l.find('\t'); t != std::string::npos) {
+        std::istringstream tokens(l.substr(t + 1));
+        annotated_tokens[l.substr(0, t)] = static_cast<std::size_t>(std::distance(
+            std::istream_iterator<std::string>(tokens), std::istream_iterator<std::string>()));
+      }
+  }
   std::ifstream in(dir / "transcripts.tsv");
   std::string line;
   std::size_t files = 0, fallbacks = 0, wrong_caught = 0;
@@ -126,6 +138,12 @@ TEST(SpeechRobust, ScriptsHoldThroughLaughterHesitationsAndCutOffs) {
     if (!rep.used_recognition) {
       EXPECT_EQ(found, normalize_text(script).size()) << id << ": every word is spoken";
     }
+    // Repeated words and cut-off starts (mfa_cutoff*): each is speech outside the script; at least
+    // half of them listed (measured 10 of 9 and 10 of 11: a long cut-off can be listed as two).
+    if (id.find("cutoff") != std::string::npos) {
+      const std::size_t extra = annotated_tokens[id] - normalize_text(script).size();
+      EXPECT_GE(2 * a->unscripted.size(), extra) << id << ": " << a->unscripted.size() << " listed of " << extra;
+    }
     AlignReport wrong;
     auto w = engine().align_transcript(*clip, "the birch canoe slid on the smooth planks", &wrong);
     ASSERT_TRUE(w) << w.error().describe();
@@ -134,9 +152,9 @@ TEST(SpeechRobust, ScriptsHoldThroughLaughterHesitationsAndCutOffs) {
   std::printf("speech-robust: %zu of %zu fell back; another sentence's script caught on %zu\n", fallbacks, files,
               wrong_caught);
   EXPECT_EQ(files, 6u);
-  // Measured 2 of 6 (mfa_cutoff, mfa_cutoffprogressive: repeated cut-off starts; docs/speech.md). The
-  // issue's goal is none: this guards what holds.
-  EXPECT_LE(fallbacks, 2u);
+  // Measured none. Before retakes in the grammar, 2 of 6 (mfa_cutoff, mfa_cutoffprogressive: 41% and
+  // 32% of the speech left unaligned by repeated words and cut-off starts; docs/speech.md).
+  EXPECT_EQ(fallbacks, 0u);
   EXPECT_EQ(wrong_caught, files);
 }
 

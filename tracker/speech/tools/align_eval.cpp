@@ -92,8 +92,8 @@ int main(int argc, char** argv) {
   std::size_t fallbacks = 0, w20 = 0, w50 = 0, wt = 0;
   std::string notes;
   double audio = 0, cpu = 0;
-  std::printf("| file | s | fallback | words not found | unscripted | within 20 ms | within 50 ms | x real time |\n");
-  std::printf("|---|---|---|---|---|---|---|---|\n");
+  std::printf("| file | s | fallback | gap / frame | unaligned | words not found | unscripted | within 20 ms | within 50 ms | x real time |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|---|\n");
   for (std::size_t i = 0; i < files.size(); ++i) {
     AlignReport rep;
     const std::clock_t c0 = std::clock();
@@ -117,8 +117,10 @@ int main(int argc, char** argv) {
       b20 = std::to_string(x20) + "/" + std::to_string(t);
       b50 = std::to_string(x50) + "/" + std::to_string(t2);
     }
-    std::printf("| %s | %.1f | %s | %zu/%zu | %zu | %s | %s | %.3f |\n", files[i].first.c_str(), clips[i].duration(),
-                rep.used_recognition ? "**yes**" : "no", words_not_found(*a), a->words.size(), unscripted(*a),
+    const std::string gap = rep.reference_scored ? fmt::format("{:.1f}", rep.score_gap_per_frame) : "-";
+    std::printf("| %s | %.1f | %s | %s | %.0f%% | %zu/%zu | %zu | %s | %s | %.3f |\n", files[i].first.c_str(),
+                clips[i].duration(), rep.used_recognition ? "**yes**" : "no", gap.c_str(), 100 * rep.unaligned_speech,
+                words_not_found(*a), a->words.size(), unscripted(*a),
                 b20.c_str(), b50.c_str(), sec / clips[i].duration());
   }
   std::printf("\n%s", notes.c_str());
@@ -137,7 +139,10 @@ int main(int argc, char** argv) {
       if (!a) continue;
       ++trials;
       if (rep.script_mismatch) ++caught;
-      else std::printf("not caught: audio %s with the script of %s\n", files[i].first.c_str(), files[j].first.c_str());
+      else
+        std::printf("not caught: audio %s with the script of %s (gap %.1f/frame, %.0f%% unaligned, %.0f%% of words found)\n",
+                    files[i].first.c_str(), files[j].first.c_str(), rep.score_gap_per_frame, 100 * rep.unaligned_speech,
+                    100 * rep.words_found);
     }
   }
   std::printf("wrong scripts: %zu of %zu (%.1f%%) reported as not matching\n", caught, trials,
