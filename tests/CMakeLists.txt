@@ -17,7 +17,7 @@ add_custom_target(persona_tsan_tests)
 
 # persona_add_test(<name> SOURCES ... [LIBS ...] [LABELS ...] [SANITIZE] [TSAN])
 function(persona_add_test name)
-  cmake_parse_arguments(T "SANITIZE;TSAN" "" "SOURCES;LIBS;LABELS" ${ARGN})
+  cmake_parse_arguments(T "SANITIZE;TSAN;SERIAL" "" "SOURCES;LIBS;LABELS" ${ARGN})
   # A sanitizer build configures both kinds (other folders' CMakeLists refer to them) and builds only
   # its own target's.
   if(PERSONA_SANITIZE_ONLY AND NOT T_SANITIZE AND NOT T_TSAN)
@@ -53,6 +53,9 @@ function(persona_add_test name)
     # Always lavapipe, so images are comparable to the goldens on every machine; validation on.
     set(props ${props} ENVIRONMENT "VK_ICD_FILENAMES=${PERSONA_LAVAPIPE_ICD}"
               ENVIRONMENT_MODIFICATION "PERSONA_VALIDATION=set:1")
+  endif()
+  if(T_SERIAL)  # timed against a baseline of the same run: no other test may load the CPUs beside it
+    set(props ${props} RUN_SERIAL TRUE)
   endif()
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ${props})
 endfunction()

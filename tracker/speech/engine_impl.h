@@ -230,10 +230,11 @@ struct SpeechEngine::Impl {
     std::size_t retakes = 0;  // retakes the path took (second round)
   };
   // `check`: the mismatch test, and where the result is in doubt, a second round (second_round)
-  // with retakes and the words recognition heard; `first`: this is that round, whose mismatch
-  // reference is the first round's.
+  // with retakes and (with `recognise`) the words recognition heard; `first`: this is that round,
+  // whose mismatch reference is the first round's.
   TranscriptResult transcript(Decoders& d, std::vector<ScriptWord> words, const std::vector<int16_t>& pcm, bool check,
-                              std::vector<int>* frame_codebook = nullptr, const TranscriptResult* first = nullptr);
+                              std::vector<int>* frame_codebook = nullptr, const TranscriptResult* first = nullptr,
+                              bool recognise = true);
 
   // mismatch.cpp: whether a script fits its audio.
   static std::vector<char> loud_frames(const std::vector<int16_t>& pcm);

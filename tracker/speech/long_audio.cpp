@@ -130,7 +130,9 @@ bool SpeechEngine::Impl::align_long(const AudioClip& clip, const std::vector<std
     utts.push_back({b, e});
   }
   // Each piece goes through the short clips' passes (transcript: the robust word grammar, speech
-  // outside the script, the mismatch test); their figures add up to the file's.
+  // outside the script, the mismatch test, retakes), without recognition's second opinion: a piece
+  // in doubt is judged with the file, and a script that does not fit it is anchored piece by piece
+  // by recognition anyway (align_anchored). Their figures add up to the file's.
   std::vector<TranscriptResult> results(utts.size());
   pieces = run_pieces(clip, utts, [&](Decoders& d, const std::vector<int16_t>& pcm, std::size_t i) {
     const std::size_t w0 = cut_word[i], w1 = cut_word[i + 1];
@@ -139,7 +141,7 @@ bool SpeechEngine::Impl::align_long(const AudioClip& clip, const std::vector<std
       w.alts.clear();
       ensure_word(d, w.dict, join_ws(w.phones));
     }
-    results[i] = transcript(d, pw, pcm, true);
+    results[i] = transcript(d, pw, pcm, true, nullptr, nullptr, false);
     if (!results[i].aligned) fail(ErrorCode::internal, "a piece of the script could not be aligned");
     return std::move(results[i].piece);
   });

@@ -569,7 +569,8 @@ Piece SpeechEngine::Impl::phones(Decoders& d, const std::vector<int16_t>& pcm, i
 // which aligns words it has just recognised, needs none.
 SpeechEngine::Impl::TranscriptResult SpeechEngine::Impl::transcript(Decoders& d, std::vector<ScriptWord> words,
                                                                     const std::vector<int16_t>& pcm, bool check,
-                                                                    std::vector<int>* frame_codebook, const TranscriptResult* first) {
+                                                                    std::vector<int>* frame_codebook, const TranscriptResult* first,
+                                                                    bool recognise) {
   TranscriptResult r;
   int32 gscore = 0;
   int frames = 0;
@@ -663,8 +664,12 @@ SpeechEngine::Impl::TranscriptResult SpeechEngine::Impl::transcript(Decoders& d,
   // it (without: a hesitation can be a retake).
   if (robust && !first) {
     const bool doubtful = !fits(r) || (r.referenced && r.gap > 0.5 * cfg.mismatch_per_frame);
-    if (doubtful || !r.piece.unscripted.empty())
-      if (auto again = second_round(d, script, pcm, r, doubtful, frame_codebook)) r = std::move(*again);
+    // Past this gap it is another line's script (flite: 17.7-36.6/frame), not an edit of this one
+    // (one word changed: up to 16.3; "steady" dropped: 19): no second round.
+    constexpr double kOtherLineGap = 25.0;
+    const bool hopeless = r.referenced && r.gap > kOtherLineGap;
+    if (!hopeless && (doubtful || !r.piece.unscripted.empty()))
+      if (auto again = second_round(d, script, pcm, r, doubtful && recognise, frame_codebook)) r = std::move(*again);
   }
   return r;
 }

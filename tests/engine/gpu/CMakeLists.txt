@@ -5,12 +5,19 @@ set(_gpu_test_defs
 
 persona_add_test(engine_gpu_tests
   SOURCES engine_test.cpp deform_test.cpp image_test.cpp host_device_test.cpp image_compare.cpp corpus_render_test.cpp
-    speed_test.cpp
   LIBS persona::engine persona::test_support PkgConfig::STB
   LABELS vulkan)
 if(TARGET engine_gpu_tests)
   target_compile_definitions(engine_gpu_tests PRIVATE ${_gpu_test_defs})
 endif()
+# The speed smoke check runs alone: lavapipe renders on the CPUs, and a test beside it loads the
+# pass and not the memcpy baseline it is divided by (ratio 17 against its bound of 15 with the
+# speech tests beside it in one CI run, 5.0 measured with a build beside it).
+persona_add_test(engine_gpu_speed_tests
+  SOURCES speed_test.cpp
+  LIBS persona::engine persona::test_support
+  LABELS vulkan
+  SERIAL)
 
 # The missing-driver path runs in its own process: it points the loader at a driver file that does
 # not exist before any Vulkan call (and so is not labelled vulkan, which would select lavapipe).
