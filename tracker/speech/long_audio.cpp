@@ -147,19 +147,17 @@ bool SpeechEngine::Impl::align_long(const AudioClip& clip, const std::vector<std
   });
   // The file's figures: the gap over the pieces' frames (0 where a piece scored too well to need
   // the reference), the unaligned share over their time, the words found over the script.
-  double gap = 0, gap_frames = 0, unaligned = 0, loud = 0, found = 0;
+  double gap = 0, unaligned = 0, all_frames = 0, found = 0;
   for (std::size_t i = 0; i < utts.size(); ++i) {
     const double frames_i = double(utts[i].end - utts[i].begin) / kSpeechRate / kFrame;
-    const double words_i = double(cut_word[i + 1] - cut_word[i]);
     gap += results[i].gap * frames_i;
-    gap_frames += frames_i;
-    tr.referenced = tr.referenced || results[i].referenced;
     unaligned += results[i].unaligned * frames_i;
-    loud += frames_i;
-    found += results[i].found * words_i;
+    all_frames += frames_i;
+    found += results[i].found * double(cut_word[i + 1] - cut_word[i]);
+    tr.referenced = tr.referenced || results[i].referenced;
   }
-  tr.gap = gap_frames > 0 ? gap / gap_frames : 0.0;
-  tr.unaligned = loud > 0 ? unaligned / loud : 0.0;
+  tr.gap = all_frames > 0 ? gap / all_frames : 0.0;
+  tr.unaligned = all_frames > 0 ? unaligned / all_frames : 0.0;
   tr.found = words.empty() ? 0.0 : found / double(words.size());
   log::info("aligned {:.0f} s of audio to its script in {} pieces cut at pauses", total, utts.size());
   return true;
