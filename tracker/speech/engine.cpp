@@ -143,6 +143,7 @@ Result<Alignment> SpeechEngine::align_transcript(const AudioClip& clip, std::str
     Impl::TranscriptResult tr;
     std::vector<Utterance> utts;
     std::vector<Piece> pieces;
+    std::optional<Piece> recognised;  // the fallback's words and phones, where the passes recognised the line
     if (clip.duration() > impl_->cfg.max_utterance_s) {
       const bool cut = impl_->align_long(clip, words, rep, tr, utts, pieces);
       if (!cut || !impl_->fits(tr)) {
@@ -161,6 +162,7 @@ Result<Alignment> SpeechEngine::align_transcript(const AudioClip& clip, std::str
         auto sw = impl_->prepare(d, words, &rep);
         if (sw.empty()) fail(ErrorCode::invalid_argument, "no word of the script can be pronounced");
         tr = impl_->transcript(d, std::move(sw), pcm, true);
+        if (!impl_->fits(tr) && tr.heard) recognised = impl_->with_phones(d, std::move(tr.heard->words), tr.heard->entries, pcm);
         return tr.piece;
       });
     }
@@ -182,6 +184,12 @@ Result<Alignment> SpeechEngine::align_transcript(const AudioClip& clip, std::str
       log::warn("{}", msg);
       rep.warnings.push_back(msg);
       rep.route = "recognition";
+      if (recognised) {  // the second round recognised the whole line already
+        pieces = {std::move(*recognised)};
+        Alignment a = impl_->merge(clip, utts, pieces);
+        a.script_matched = false;
+        return a;
+      }
       auto r = recognize(clip);
       if (!r) throw Exception(r.error());
       r->script_matched = false;

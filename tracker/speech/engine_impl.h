@@ -202,6 +202,7 @@ struct SpeechEngine::Impl {
   void ensure_word(Decoders& d, const std::string& name, const std::string& phones);
 
   // transcript_align.cpp: the known-script passes.
+  static ps_decoder_t* word_grammar_decoder(Decoders& d) { return d.grammar ? d.grammar.get() : d.aligner.get(); }
   std::vector<ScriptWord> prepare(Decoders& d, const std::vector<std::string>& words, AlignReport* report);
   bool align_grammar(Decoders& d, const std::vector<ScriptWord>& words, const std::vector<int16_t>& pcm,
                      Piece& out, std::vector<bool>& sil_before, int32& score, int& frames);
@@ -228,6 +229,13 @@ struct SpeechEngine::Impl {
     std::vector<ScriptWord> words;  // the words as aligned: each with the entry the grammar chose
     std::vector<std::pair<double, double>> non_speech;  // stretches between words taken for non-speech (seconds)
     std::size_t retakes = 0;  // retakes the path took (second round)
+    // Recognition over the whole line, where the second round ran it (with_heard_words): the
+    // words of the fallback when the script does not fit, so that recognition runs once.
+    struct Heard {
+      Piece words;
+      std::vector<std::string> entries;
+    };
+    std::optional<Heard> heard;
   };
   // `check`: the mismatch test, and where the result is in doubt, a second round (second_round)
   // with retakes and (with `recognise`) the words recognition heard; `first`: this is that round,
@@ -243,10 +251,12 @@ struct SpeechEngine::Impl {
   void find_unscripted(Decoders& d, const std::vector<int16_t>& pcm, const std::vector<ScriptWord>& script,
                        const std::vector<TimedWord>& words, const Gaps& gaps, TranscriptResult& r);
   std::optional<std::vector<ScriptWord>> with_heard_words(Decoders& d, const std::vector<ScriptWord>& words,
-                                                          const std::vector<int16_t>& pcm, const TranscriptResult& first);
+                                                          const std::vector<int16_t>& pcm, const TranscriptResult& first,
+                                                          std::optional<TranscriptResult::Heard>& heard);
   std::optional<TranscriptResult> second_round(Decoders& d, const std::vector<ScriptWord>& words,
                                                const std::vector<int16_t>& pcm, const TranscriptResult& first,
-                                               bool recognise, std::vector<int>* frame_codebook);
+                                               bool recognise, std::vector<int>* frame_codebook,
+                                               std::optional<TranscriptResult::Heard>& heard);
   void name_hesitation_runs(Decoders& d, const std::vector<int16_t>& pcm, std::vector<UnscriptedSpeech>& unscripted);
   std::string heard_words_over(Decoders& d, const std::vector<int16_t>& pcm, double start, double end);
   static std::pair<double, double> speech_extent(const std::vector<int16_t>& pcm);

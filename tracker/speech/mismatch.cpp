@@ -208,10 +208,13 @@ void SpeechEngine::Impl::name_hesitation_runs(Decoders& d, const std::vector<int
 std::optional<std::vector<ScriptWord>> SpeechEngine::Impl::with_heard_words(Decoders& d,
                                                                            const std::vector<ScriptWord>& words,
                                                                            const std::vector<int16_t>& pcm,
-                                                                           const TranscriptResult& first) {
+                                                                           const TranscriptResult& first,
+                                                                           std::optional<TranscriptResult::Heard>& kept) {
   ps_decoder_t* rec = recognizer(d);
-  std::vector<std::string> entries;
-  const Piece heard = decode_words(rec, pcm, entries);
+  kept.emplace();
+  kept->words = decode_words(rec, pcm, kept->entries);
+  const Piece& heard = kept->words;
+  const std::vector<std::string>& entries = kept->entries;
   auto pronunciation = [&](const std::string& entry) {
     std::string p;
     if (char* s = ps_lookup_word(rec, entry.c_str())) {
@@ -287,11 +290,11 @@ std::optional<std::vector<ScriptWord>> SpeechEngine::Impl::with_heard_words(Deco
 // said); a script word replaced by one is not in the audio.
 std::optional<SpeechEngine::Impl::TranscriptResult> SpeechEngine::Impl::second_round(
     Decoders& d, const std::vector<ScriptWord>& words, const std::vector<int16_t>& pcm, const TranscriptResult& first,
-    bool recognise, std::vector<int>* frame_codebook) {
+    bool recognise, std::vector<int>* frame_codebook, std::optional<TranscriptResult::Heard>& recognised) {
   if (words.empty()) return std::nullopt;
   std::vector<ScriptWord> script = words;
   if (recognise) {
-    auto heard = with_heard_words(d, words, pcm, first);
+    auto heard = with_heard_words(d, words, pcm, first, recognised);
     if (!heard) return std::nullopt;
     script = std::move(*heard);
   }

@@ -36,6 +36,30 @@ constexpr double kSpeechP = 1e-4;  // [SPEECH] (+SPN+): speech the script does n
 constexpr double kHesitationP = 1e-20;
 constexpr double kSkipP = 1e-20;
 constexpr double kRetakeP = 1e-30;
+// The plain word grammar's beams where the default ones (1e-48) lose every path.
+constexpr double kWideBeam = 1e-80;
+
+// Widens a decoder's beams for the searches made while it lives (a search reads them when it is
+// made), and puts its own back after, whatever happens.
+class WideBeams {
+ public:
+  explicit WideBeams(cmd_ln_t* config) : config_(config) {
+    for (std::size_t i = 0; i < std::size(kNames); ++i) {
+      kept_[i] = cmd_ln_float_r(config_, kNames[i]);
+      cmd_ln_set_float_r(config_, kNames[i], kWideBeam);
+    }
+  }
+  ~WideBeams() {
+    for (std::size_t i = 0; i < std::size(kNames); ++i) cmd_ln_set_float_r(config_, kNames[i], kept_[i]);
+  }
+  WideBeams(const WideBeams&) = delete;
+  WideBeams& operator=(const WideBeams&) = delete;
+
+ private:
+  static constexpr const char* kNames[] = {"-beam", "-pbeam", "-wbeam"};
+  cmd_ln_t* config_;
+  double kept_[std::size(kNames)] = {};
+};
 constexpr std::size_t kPartPhones[] = {2, 3};  // a cut-off start keeps this many phones (of a longer word)
 // Words recognition heard where the audio parts from the script (with_heard_words) are only
 // proposals: recognition hears words in coughs ("if", 0.8 s of cough, in the spliced-noise test)
@@ -242,7 +266,7 @@ bool SpeechEngine::Impl::align_words(Decoders& d, std::vector<ScriptWord>& words
                                      std::vector<bool>& sil_before, std::vector<TimedWord>& spans, int32& score,
                                      int& frames, std::vector<std::pair<double, double>>* pauses, std::size_t* prefix,
                                      Gaps* gaps) {
-  ps_decoder_t* ps = d.grammar ? d.grammar.get() : d.aligner.get();
+  ps_decoder_t* ps = word_grammar_decoder(d);
   logmath_t* lmath = ps_get_logmath(ps);
   fsg_model_t* fsg = fsg_model_init(kAlignSearch, lmath, 1.0f, static_cast<int>(2 * words.size() + 2));
   const int32 half = logmath_log(lmath, 0.5);
@@ -582,6 +606,7 @@ SpeechEngine::Impl::TranscriptResult SpeechEngine::Impl::transcript(Decoders& d,
   // searched for speech outside the script.
   Gaps gaps;
   bool robust = check && d.internal_ok;
+  bool wide_beams = false;
   const std::vector<ScriptWord> script = robust && !first ? words : std::vector<ScriptWord>{};  // as given
   if (robust) {
     for (std::string_view h : kHesitations)
@@ -602,6 +627,16 @@ SpeechEngine::Impl::TranscriptResult SpeechEngine::Impl::transcript(Decoders& d,
       log::debug("robust word grammar: no path; the plain grammar instead");
       robust = false;
       ok = align_words(d, words, pcm, sil_before, spans, gscore, frames);
+    }
+    if (!ok) {
+      // Its beam lost every path too: a voice the model scores badly throughout (falsetto in
+      // speech-dev). Wider beams, only here: the robust grammar with them finds paths of noise and
+      // hesitations through another line's script, and the score alone no longer vouches for the
+      // path (below).
+      log::debug("word grammar: no path; again with wider beams");
+      WideBeams wide(ps_get_config(word_grammar_decoder(d)));
+      ok = align_words(d, words, pcm, sil_before, spans, gscore, frames);
+      wide_beams = ok;
     }
     if (ok) {
       r.piece.words = spans;
@@ -625,7 +660,7 @@ SpeechEngine::Impl::TranscriptResult SpeechEngine::Impl::transcript(Decoders& d,
     r.reference_per_frame = first->reference_per_frame;
     r.gap = r.reference_per_frame - r.score_per_frame;
     r.referenced = true;
-  } else if (check && r.score_per_frame < cfg.reference_below_per_frame) {
+  } else if (check && (r.score_per_frame < cfg.reference_below_per_frame || wide_beams)) {
     int32 pscore = 0;
     phones(d, pcm, &pscore);
     r.reference_per_frame = frames > 0 ? double(pscore) / frames : 0.0;
@@ -668,8 +703,11 @@ SpeechEngine::Impl::TranscriptResult SpeechEngine::Impl::transcript(Decoders& d,
     // (one word changed: up to 16.3; "steady" dropped: 19): no second round.
     constexpr double kOtherLineGap = 25.0;
     const bool hopeless = r.referenced && r.gap > kOtherLineGap;
-    if (!hopeless && (doubtful || !r.piece.unscripted.empty()))
-      if (auto again = second_round(d, script, pcm, r, doubtful && recognise, frame_codebook)) r = std::move(*again);
+    if (!hopeless && (doubtful || !r.piece.unscripted.empty())) {
+      std::optional<TranscriptResult::Heard> heard;
+      if (auto again = second_round(d, script, pcm, r, doubtful && recognise, frame_codebook, heard)) r = std::move(*again);
+      r.heard = std::move(heard);
+    }
   }
   return r;
 }

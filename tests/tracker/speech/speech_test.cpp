@@ -82,6 +82,29 @@ TEST(Speech, TranscriptBoundariesWithin20ms) {
   EXPECT_LE(total.per(), 0.03);
 }
 
+// The first three sentences aligned to their scripts by `e`, each result given to `check`; their
+// boundaries within 20 ms of flite's.
+template <class Check>
+test::BoundaryScore first_sentences(SpeechEngine& e, Check&& check) {
+  test::BoundaryScore total;
+  for (int k = 0; k < 3; ++k) {
+    auto s = test::speak(kSentences[k]);
+    AudioClip clip = test::to_clip(s);
+    AlignReport rep;
+    auto a = e.align_transcript(clip, kSentences[k], &rep);
+    if (!a) {
+      ADD_FAILURE() << a.error().describe();
+      continue;
+    }
+    SCOPED_TRACE(kSentences[k]);
+    check(*a, clip, rep);
+    auto sc = test::score_boundaries(s.phones, a->phones, 0.020);
+    total.boundaries += sc.boundaries;
+    total.within += sc.within;
+  }
+  return total;
+}
+
 TEST(Speech, PublicGrammarRouteWhenInternalIsOff) {
   // The route taken when the layout check fails.
   SpeechConfig cfg;
@@ -89,20 +112,27 @@ TEST(Speech, PublicGrammarRouteWhenInternalIsOff) {
   auto e = SpeechEngine::create(cfg);
   ASSERT_TRUE(e) << e.error().describe();
   EXPECT_FALSE(e->internal_alignment_available());
-  test::BoundaryScore total;
-  for (int k = 0; k < 3; ++k) {
-    auto s = test::speak(kSentences[k]);
-    AudioClip clip = test::to_clip(s);
-    AlignReport rep;
-    auto a = e->align_transcript(clip, kSentences[k], &rep);
-    ASSERT_TRUE(a) << a.error().describe();
+  const test::BoundaryScore total = first_sentences(*e, [](const Alignment& a, const AudioClip& clip, const AlignReport& rep) {
     EXPECT_EQ(rep.route, "phone-grammar");
-    expect_contiguous(*a, clip.duration());
-    auto sc = test::score_boundaries(s.phones, a->phones, 0.020);
-    total.boundaries += sc.boundaries;
-    total.within += sc.within;
-  }
+    expect_contiguous(a, clip.duration());
+  });
   EXPECT_GE(total.share(), 0.7);
+}
+
+// Where the word grammar's beams lose every path (a voice the model scores badly throughout, such
+// as speech-dev's falsetto), it runs again with wider ones instead of giving up on the script.
+// Narrow beams here make clean speech such a voice: without the retry every sentence falls back.
+TEST(Speech, ScriptHoldsWhereTheGrammarsBeamsLoseEveryPath) {
+  SpeechConfig cfg;
+  cfg.aligner_args = {"-beam", "1e-1", "-pbeam", "1e-1", "-wbeam", "1e-1"};
+  auto e = SpeechEngine::create(cfg);
+  ASSERT_TRUE(e) << e.error().describe();
+  const test::BoundaryScore total = first_sentences(*e, [](const Alignment&, const AudioClip&, const AlignReport& rep) {
+    EXPECT_FALSE(rep.used_recognition);
+    EXPECT_TRUE(rep.reference_scored) << "a path found with wider beams is always checked against free decoding";
+  });
+  std::printf("narrow beams: %.1f%% of %zu boundaries within 20 ms\n", 100 * total.share(), total.boundaries);
+  EXPECT_GE(total.share(), 0.80);
 }
 
 TEST(Speech, MismatchedScriptIsDetectedAndFallsBack) {

@@ -80,7 +80,9 @@ struct AlignReport {
   bool script_mismatch = false;    // the script does not fit the audio
   bool used_recognition = false;   // so the result came from recognition instead
   double score_per_frame = 0;      // the script grammar's path score per frame
-  bool reference_scored = false;   // free phone decoding ran (only for scores below reference_below_per_frame)
+  // Free phone decoding ran: for scores below reference_below_per_frame, and for a path the word
+  // grammar found only with wider beams.
+  bool reference_scored = false;
   double score_gap_per_frame = 0;  // alignment vs free phone decoding, per frame (>= 0 is worse); 0 unless scored
   double unaligned_speech = 0;     // share of loud frames the script's phones leave as silence
   double words_found = 1;          // share of the script's words found in the audio
