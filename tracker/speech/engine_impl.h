@@ -257,7 +257,8 @@ struct SpeechEngine::Impl {
                                                const std::vector<int16_t>& pcm, const TranscriptResult& first,
                                                bool recognise, std::vector<int>* frame_codebook,
                                                std::optional<TranscriptResult::Heard>& heard);
-  void name_hesitation_runs(Decoders& d, const std::vector<int16_t>& pcm, std::vector<UnscriptedSpeech>& unscripted);
+  std::vector<UnscriptedSpeech> join_runs(Decoders& d, const std::vector<int16_t>& pcm, std::vector<UnscriptedSpeech> speech,
+                                          std::vector<UnscriptedSpeech> heard = {});
   std::string heard_words_over(Decoders& d, const std::vector<int16_t>& pcm, double start, double end);
   static std::pair<double, double> speech_extent(const std::vector<int16_t>& pcm);
   bool fits(const TranscriptResult& tr) const;

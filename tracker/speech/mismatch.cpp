@@ -167,35 +167,45 @@ std::string SpeechEngine::Impl::heard_words_over(Decoders& d, const std::vector<
   return text;
 }
 
-// Hesitations outside the script that follow each other: where an actor added a phrase, the robust
-// grammar's hesitation paths take its words ("my old friend" comes out as "hmm um um"). A run of
-// kMinRun or more is recognised, and the words heard there with kMinHeardConfidence or more
-// (hesitations aside) name it instead; otherwise it stays as it was. Two in a row are as often a
-// real "hmm" (heard as "and" in the hesitation test) as two added words ("punch for" heard as
-// "that"): recognition of half a second out of context cannot tell them apart, so they stay.
-void SpeechEngine::Impl::name_hesitation_runs(Decoders& d, const std::vector<int16_t>& pcm,
-                                              std::vector<UnscriptedSpeech>& unscripted) {
-  constexpr double kTouching = 0.15;  // seconds between two hesitations of one run
+// Speech outside the script that follows itself within kTouching, as one stretch: runs of
+// hesitations (`speech`: what the state alignment lists, hesitations among it) and of the words a
+// second round's path took from recognition (`heard`). Where an actor added a phrase, the robust
+// grammar's hesitation paths take its words: a run holding heard words and hesitations ("my old" +
+// "um" for "my old friend"), or kMinRun hesitations alone ("hmm um um"), is named by the words
+// recognition hears over it with kMinHeardConfidence or more (hesitations aside), where it hears
+// any. Two hesitations in a row are as often a real "hmm" (heard as "and" in the hesitation test)
+// as two added words ("punch for" heard as "that"): recognition of half a second out of context
+// cannot tell them apart, so they stay.
+std::vector<UnscriptedSpeech> SpeechEngine::Impl::join_runs(Decoders& d, const std::vector<int16_t>& pcm,
+                                                            std::vector<UnscriptedSpeech> speech,
+                                                            std::vector<UnscriptedSpeech> heard) {
+  constexpr double kTouching = 0.15;  // seconds between two stretches of one run
   constexpr std::size_t kMinRun = 3;
+  std::vector<std::pair<UnscriptedSpeech, bool>> all;  // bool: words heard by recognition
+  for (auto& u : speech) all.emplace_back(std::move(u), false);
+  for (auto& u : heard) all.emplace_back(std::move(u), true);
+  std::stable_sort(all.begin(), all.end(), [](const auto& a, const auto& b) { return a.first.start < b.first.start; });
+  const auto joinable = [&](std::size_t k) { return all[k].second || is_hesitation(all[k].first.heard); };
   std::vector<UnscriptedSpeech> out;
-  for (std::size_t i = 0; i < unscripted.size();) {
+  for (std::size_t i = 0; i < all.size();) {
     std::size_t j = i + 1;
-    if (is_hesitation(unscripted[i].heard))
-      while (j < unscripted.size() && is_hesitation(unscripted[j].heard) &&
-             unscripted[j].start - unscripted[j - 1].end <= kTouching)
-        ++j;
-    UnscriptedSpeech run = unscripted[i];  // the run as one stretch: "um hmm"
+    if (joinable(i))
+      while (j < all.size() && joinable(j) && all[j].first.start - all[j - 1].first.end <= kTouching) ++j;
+    UnscriptedSpeech run = all[i].first;
+    std::size_t n_heard = all[i].second ? 1 : 0;
     for (std::size_t k = i + 1; k < j; ++k) {
-      run.end = unscripted[k].end;
-      run.heard += " " + unscripted[k].heard;
+      run.end = all[k].first.end;
+      run.heard += " " + all[k].first.heard;
+      n_heard += all[k].second ? 1 : 0;
     }
-    if (j - i >= kMinRun) {
+    const std::size_t n_hesitations = j - i - n_heard;
+    if ((n_heard > 0 && n_hesitations > 0) || (n_heard == 0 && n_hesitations >= kMinRun)) {
       if (std::string text = heard_words_over(d, pcm, run.start, run.end); !text.empty()) run.heard = text;
     }
     out.push_back(std::move(run));
     i = j;
   }
-  unscripted = std::move(out);
+  return out;
 }
 
 // The script's words with what recognition heard where the audio parts from them: where an actor
@@ -310,21 +320,13 @@ std::optional<SpeechEngine::Impl::TranscriptResult> SpeechEngine::Impl::second_r
              100 * r.unaligned, 100 * first.unaligned);
   if (!fits(r) || !better || r.piece.words.size() != r.words.size()) return std::nullopt;
   // Back to the script's words; what the path took of the heard ones is speech outside the script.
-  constexpr double kTouching = 0.15;  // seconds between two heard words listed as one stretch
   std::vector<TimedWord> script_words;
   std::vector<UnscriptedSpeech> outside;
   for (std::size_t k = 0; k < r.words.size(); ++k) {
     const ScriptWord& w = r.words[k];
     TimedWord t = r.piece.words[k];
-    if (w.outside_script() && t.in_audio) {
-      const std::string text = w.unscripted ? w.text : strip_variant(w.heard_instead);
-      if (!outside.empty() && t.start - outside.back().end <= kTouching) {
-        outside.back().end = t.end;
-        outside.back().heard += " " + text;
-      } else {
-        outside.push_back({t.start, t.end, text});
-      }
-    }
+    if (w.outside_script() && t.in_audio)
+      outside.push_back({t.start, t.end, w.unscripted ? w.text : strip_variant(w.heard_instead)});
     if (w.unscripted) continue;
     if (w.outside_script()) {
       t.in_audio = false;
@@ -334,35 +336,7 @@ std::optional<SpeechEngine::Impl::TranscriptResult> SpeechEngine::Impl::second_r
   }
   if (outside.empty() && r.retakes == 0) return std::nullopt;  // the path took nothing new: the first round stands
   r.piece.words = std::move(script_words);
-  // A heard stretch and hesitations touching it are one stretch, named by recognition over it (the
-  // grammar may take the end of an added phrase as a hesitation: "my old" + "um" for "my old friend").
-  std::vector<std::pair<UnscriptedSpeech, bool>> all;  // bool: heard words
-  for (auto& u : r.piece.unscripted) all.emplace_back(std::move(u), false);
-  for (auto& u : outside) all.emplace_back(std::move(u), true);
-  std::sort(all.begin(), all.end(), [](const auto& a, const auto& b) { return a.first.start < b.first.start; });
-  r.piece.unscripted.clear();
-  for (std::size_t i = 0; i < all.size();) {
-    std::size_t j = i + 1;
-    bool heard_words = all[i].second, hesitations = is_hesitation(all[i].first.heard);
-    const auto joins = [&](std::size_t k) {
-      return all[k].first.start - all[k - 1].first.end <= kTouching &&
-             (all[k].second || is_hesitation(all[k].first.heard)) && (all[k - 1].second || is_hesitation(all[k - 1].first.heard));
-    };
-    for (; j < all.size() && joins(j); ++j) {
-      heard_words = heard_words || all[j].second;
-      hesitations = hesitations || is_hesitation(all[j].first.heard);
-    }
-    UnscriptedSpeech run = all[i].first;
-    for (std::size_t k = i + 1; k < j; ++k) {
-      run.end = all[k].first.end;
-      run.heard += " " + all[k].first.heard;
-    }
-    if (heard_words && hesitations) {
-      if (std::string text = heard_words_over(d, pcm, run.start, run.end); !text.empty()) run.heard = text;
-    }
-    r.piece.unscripted.push_back(std::move(run));
-    i = j;
-  }
+  r.piece.unscripted = join_runs(d, pcm, std::move(r.piece.unscripted), std::move(outside));
   r.words = words;
   return r;
 }

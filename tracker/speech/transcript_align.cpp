@@ -677,7 +677,7 @@ SpeechEngine::Impl::TranscriptResult SpeechEngine::Impl::transcript(Decoders& d,
       sp.unscripted.insert(sp.unscripted.end(), r.piece.unscripted.begin(), r.piece.unscripted.end());
       std::sort(sp.unscripted.begin(), sp.unscripted.end(),
                 [](const UnscriptedSpeech& a, const UnscriptedSpeech& b) { return a.start < b.start; });
-      if (robust) name_hesitation_runs(d, pcm, sp.unscripted);
+      if (robust) sp.unscripted = join_runs(d, pcm, std::move(sp.unscripted));
       r.piece = std::move(sp);
       r.route = "state-alignment";
     } else {
