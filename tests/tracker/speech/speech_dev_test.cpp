@@ -1,6 +1,7 @@
 // Real speech (../shared/data/speech-dev and speech-robust; skipped when absent): transcript-mode word
-// boundaries against reference alignments, recognition WER against stock pocketsphinx_continuous, and
-// scripts held through laughter, hesitations and cut-off words.
+// boundaries against reference alignments, every file's own script held and another line's caught,
+// recognition WER against stock pocketsphinx_continuous, and scripts held through laughter,
+// hesitations and cut-off words.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -11,6 +12,8 @@
 #include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <utility>
+#include <vector>
 
 #include "persona/tracker/phone_scoring.h"
 #include "persona/tracker/speech.h"
@@ -65,6 +68,50 @@ TEST(SpeechDev, TranscriptWordBoundariesAgreeWithReferences) {
   // Measured 91.1% of 180 within 50 ms (77.2% within 20 ms). Bound 6 points below.
   EXPECT_GT(total, 150u);
   EXPECT_GE(double(within) / total, 0.85);
+}
+
+// Every file against its own script (the goal: none falls back) and against another line's, the
+// file 19 further on in transcripts.tsv (reported as not matching). persona_align_eval prints the
+// same, per file (docs/speech.md).
+TEST(SpeechDev, OwnScriptsHoldAndOtherLinesScriptsAreCaught) {
+  if (!fs::exists(kDir / "transcripts.tsv")) GTEST_SKIP() << "no " << kDir << " (shared evaluation data)";
+  std::vector<std::pair<std::string, std::string>> lines;  // in the file's order
+  {
+    std::ifstream in(kDir / "transcripts.tsv");
+    for (std::string l; std::getline(in, l);)
+      if (const auto tab = l.find('\t'); tab != std::string::npos) lines.emplace_back(l.substr(0, tab), l.substr(tab + 1));
+  }
+  ASSERT_GE(lines.size(), 20u);
+  std::vector<AudioClip> clips;
+  std::size_t fallbacks = 0, caught = 0;
+  for (const auto& [id, script] : lines) {
+    auto clip = load_audio(kDir / "wav16k" / (id + ".wav"));
+    ASSERT_TRUE(clip) << clip.error().describe();
+    AlignReport rep;
+    auto a = engine().align_transcript(*clip, script, &rep);
+    ASSERT_TRUE(a) << a.error().describe();
+    if (rep.used_recognition) {
+      ++fallbacks;
+      std::printf("%s fell back: %s\n", id.c_str(), rep.warnings.empty() ? "" : rep.warnings.back().c_str());
+    }
+    clips.push_back(std::move(*clip));
+  }
+  constexpr std::size_t kStep = 19;
+  for (std::size_t i = 0; i < lines.size(); ++i) {
+    const std::size_t j = (i + kStep) % lines.size();
+    AlignReport rep;
+    auto a = engine().align_transcript(clips[i], lines[j].second, &rep);
+    ASSERT_TRUE(a) << a.error().describe();
+    if (rep.script_mismatch) ++caught;
+    else std::printf("audio %s took the script of %s\n", lines[i].first.c_str(), lines[j].first.c_str());
+  }
+  std::printf("speech-dev: %zu of %zu fell back; other lines' scripts caught on %zu\n", fallbacks, lines.size(), caught);
+  // Measured 1 of 38 (mfa_creaky, 17/frame below free phone decoding); 2 before the plain grammar's
+  // retry with wider beams (mfa_extra_falsetto2: no path).
+  EXPECT_LE(fallbacks, 1u);
+  // Measured 36 of 38 (the goal is 95%): the two taken are near-copies of their audio's phrase, one
+  // or two words added ("you know montreal forced aligner" over "montreal forced aligner").
+  EXPECT_GE(caught + 2, lines.size());
 }
 
 TEST(SpeechDev, RecognitionBeatsStockPocketsphinx) {
