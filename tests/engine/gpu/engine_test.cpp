@@ -1,5 +1,6 @@
 // Engine basics on a device: creation, errors, images, projection, determinism.
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 
 #include <gtest/gtest.h>
@@ -236,8 +237,11 @@ TEST_F(EngineTest, ReportsGpuTimings) {
   // timestamps when its rasteriser runs, so the figure itself means little there).
   EXPECT_GE(t.compute_ms, 0.0);
   EXPECT_GT(t.raster_ms, 0.0);
-  auto ms = engine->measure_deform_ms(*id, 5);
+  // 50 dispatches: 5 of this small avatar are 0.25-0.75 ms of work here, within a loaded machine's
+  // scheduling noise (a CI run read 0: one dispatch's fastest submission no quicker than six's).
+  auto ms = engine->measure_deform_ms(*id, 50);
   ASSERT_TRUE(ms.ok()) << ms.error().describe();
+  std::printf("deformation pass: %.4f ms per dispatch\n", *ms);
   EXPECT_GT(*ms, 0.0);  // a dispatch takes time; its speed is bounded in speed_test.cpp
   EXPECT_FALSE(engine->measure_deform_ms(*id, 0).ok());
 }
