@@ -673,10 +673,9 @@ SpeechEngine::Impl::TranscriptResult SpeechEngine::Impl::transcript(Decoders& d,
   if (d.internal_ok) {
     Piece sp;
     if (align_states(d, words, sil_before, pcm, sp, frame_codebook, &r.piece.words, robust ? &gaps : nullptr)) {
-      // Hesitations from the state alignment, speech heard in the gaps from find_unscripted.
+      // Hesitations from the state alignment, speech heard in the gaps from find_unscripted (both
+      // only with the robust grammar), in order and their runs joined.
       sp.unscripted.insert(sp.unscripted.end(), r.piece.unscripted.begin(), r.piece.unscripted.end());
-      std::sort(sp.unscripted.begin(), sp.unscripted.end(),
-                [](const UnscriptedSpeech& a, const UnscriptedSpeech& b) { return a.start < b.start; });
       if (robust) sp.unscripted = join_runs(d, pcm, std::move(sp.unscripted));
       r.piece = std::move(sp);
       r.route = "state-alignment";

@@ -26,15 +26,18 @@ namespace {
 namespace fs = std::filesystem;
 const fs::path kDir = fs::path(PERSONA_SHARED_DATA_DIR) / "speech-dev";
 
-std::map<std::string, std::string> transcripts() {
-  std::map<std::string, std::string> m;
+// transcripts.tsv's (id, script) pairs, in the file's order.
+std::vector<std::pair<std::string, std::string>> transcript_lines() {
+  std::vector<std::pair<std::string, std::string>> lines;
   std::ifstream in(kDir / "transcripts.tsv");
-  std::string line;
-  while (std::getline(in, line)) {
-    auto tab = line.find('\t');
-    if (tab != std::string::npos) m[line.substr(0, tab)] = line.substr(tab + 1);
-  }
-  return m;
+  for (std::string l; std::getline(in, l);)
+    if (const auto tab = l.find('\t'); tab != std::string::npos) lines.emplace_back(l.substr(0, tab), l.substr(tab + 1));
+  return lines;
+}
+
+std::map<std::string, std::string> transcripts() {
+  const auto lines = transcript_lines();
+  return {lines.begin(), lines.end()};
 }
 
 SpeechEngine& engine() {
@@ -75,12 +78,7 @@ TEST(SpeechDev, TranscriptWordBoundariesAgreeWithReferences) {
 // same, per file (docs/speech.md).
 TEST(SpeechDev, OwnScriptsHoldAndOtherLinesScriptsAreCaught) {
   if (!fs::exists(kDir / "transcripts.tsv")) GTEST_SKIP() << "no " << kDir << " (shared evaluation data)";
-  std::vector<std::pair<std::string, std::string>> lines;  // in the file's order
-  {
-    std::ifstream in(kDir / "transcripts.tsv");
-    for (std::string l; std::getline(in, l);)
-      if (const auto tab = l.find('\t'); tab != std::string::npos) lines.emplace_back(l.substr(0, tab), l.substr(tab + 1));
-  }
+  const auto lines = transcript_lines();
   ASSERT_GE(lines.size(), 20u);
   std::vector<AudioClip> clips;
   std::size_t fallbacks = 0, caught = 0;
