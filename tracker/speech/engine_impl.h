@@ -110,6 +110,14 @@ inline std::string part_entry(std::string_view word, std::size_t phones) {
   return std::string(kPartEntry) + std::to_string(phones) + "-" + std::string(word);
 }
 
+// How the word grammar pass (align_words) searches: at the aligner's full resolution instead of
+// its cheaper scoring; with the robust grammar, the script's first or last words skippable as one
+// (the last resort).
+struct WordSearch {
+  bool full_resolution = false;
+  bool end_runs = false;
+};
+
 inline std::string lower(std::string s) {
   for (auto& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
   return s;
@@ -209,7 +217,9 @@ struct SpeechEngine::Impl {
   bool align_words(Decoders& d, std::vector<ScriptWord>& words, const std::vector<int16_t>& pcm,
                    std::vector<bool>& sil_before, std::vector<TimedWord>& spans, int32& score, int& frames,
                    std::vector<std::pair<double, double>>* pauses = nullptr, std::size_t* prefix = nullptr,
-                   Gaps* gaps = nullptr);
+                   Gaps* gaps = nullptr, speech::detail::WordSearch how = {});
+  std::vector<std::size_t> squeezed_out(Decoders& d, const std::vector<ScriptWord>& words, const std::vector<int16_t>& pcm,
+                                        const std::vector<TimedWord>& spans, std::vector<char>& checked);
   bool align_states(Decoders& d, const std::vector<ScriptWord>& words, const std::vector<bool>& sil_before,
                     const std::vector<int16_t>& pcm, Piece& out, std::vector<int>* frame_codebook = nullptr,
                     const std::vector<TimedWord>* spans = nullptr, const Gaps* gaps = nullptr);
@@ -248,6 +258,7 @@ struct SpeechEngine::Impl {
   static std::vector<char> loud_frames(const std::vector<int16_t>& pcm);
   template <class Spans>
   static double unaligned_share(const std::vector<int16_t>& pcm, const Spans& spans);
+  static double found_share(const std::vector<ScriptWord>& script, const std::vector<TimedWord>& words);
   void find_unscripted(Decoders& d, const std::vector<int16_t>& pcm, const std::vector<ScriptWord>& script,
                        const std::vector<TimedWord>& words, const Gaps& gaps, TranscriptResult& r);
   std::optional<std::vector<ScriptWord>> with_heard_words(Decoders& d, const std::vector<ScriptWord>& words,

@@ -264,12 +264,12 @@ Alignment SpeechEngine::Impl::merge(const AudioClip& clip, const std::vector<Utt
       push_phone(p);
     }
     for (auto w : pieces[i].words) {
-      w.start += off;
+      w.start = std::min(w.start + off, total);  // a word left out at the very end: start == end
       w.end = std::min(w.end + off, total);
       a.words.push_back(w);
     }
     for (auto u : pieces[i].unscripted) {
-      u.start += off;
+      u.start = std::min(u.start + off, total);
       u.end = std::min(u.end + off, total);
       a.unscripted.push_back(u);
     }

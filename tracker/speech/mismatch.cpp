@@ -70,6 +70,25 @@ constexpr double kMinHeardConfidence = 0.6;
 
 }  // namespace
 
+// The share of the script's words found in the audio (`words`: as aligned, in the script's order).
+// A word where the audio has one the script lacks (ScriptWord::outside_script) is not found, and
+// one heard where the script has none is not the script's. A hesitation the script has ("uh")
+// fits any short sound, so it is no evidence that the script is there: only the other words
+// count, where there are any (another line's "montreal uh uh uh uh uh uh forced aligner" over "m f
+// a is like putty" found its six "uh"s and none of the rest).
+double SpeechEngine::Impl::found_share(const std::vector<ScriptWord>& script, const std::vector<TimedWord>& words) {
+  const bool words_besides = std::any_of(script.begin(), script.end(), [](const ScriptWord& w) {
+    return !w.unscripted && !is_hesitation(w.text);
+  });
+  std::size_t found = 0, counted = 0;
+  for (std::size_t k = 0; k < words.size(); ++k) {
+    if (k < script.size() && (script[k].unscripted || (words_besides && is_hesitation(script[k].text)))) continue;
+    ++counted;
+    if (words[k].in_audio && !(k < script.size() && script[k].outside_script())) ++found;
+  }
+  return counted == 0 ? 0.0 : double(found) / double(counted);
+}
+
 // What the robust word grammar left outside the script's words: each gap's run of silences and
 // noises (a hesitation splits it) that holds [SPEECH] and kMinHeardS of loud frames or more is
 // recognised; words heard there are speech outside the script (r.piece.unscripted) and stay
@@ -88,16 +107,12 @@ void SpeechEngine::Impl::find_unscripted(Decoders& d, const std::vector<int16_t>
     return std::pair{static_cast<std::size_t>(std::max(0.0, b / kFrame)),
                      static_cast<std::size_t>(std::clamp(e / kFrame, 0.0, double(n)))};
   };
-  std::size_t found = 0, scripted = 0;
   for (std::size_t k = 0; k < words.size(); ++k) {
-    const bool outside = k < script.size() && script[k].outside_script();
-    if (k >= script.size() || !script[k].unscripted) ++scripted;
-    if (!words[k].in_audio || outside) continue;
-    ++found;
+    if (!words[k].in_audio || (k < script.size() && script[k].outside_script())) continue;
     auto [b, e] = frames_of(words[k].start, words[k].end);
     for (auto f = b; f < e; ++f) covered[f] = 1;
   }
-  r.found = scripted == 0 ? 0.0 : double(found) / double(scripted);
+  r.found = found_share(script, words);
   // `speech`: the run holds [SPEECH] (+SPN+ scored above silence and +NSN+ there).
   auto check_stretch = [&](double b_s, double e_s, bool speech_token) {
     auto [b, e] = frames_of(b_s, e_s);

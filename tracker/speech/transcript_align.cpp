@@ -35,6 +35,8 @@ constexpr double kNoiseP = 1e-3;   // [NOISE] (+NSN+): breaths, clicks, coughs
 constexpr double kSpeechP = 1e-4;  // [SPEECH] (+SPN+): speech the script does not hold
 constexpr double kHesitationP = 1e-20;
 constexpr double kSkipP = 1e-20;
+constexpr double kSkipMoreP = 1e-1;  // each further word of a run skipped at once
+constexpr std::size_t kMaxSkipRun = 3;  // words
 constexpr double kRetakeP = 1e-30;
 // The plain word grammar's beams where the default ones (1e-48) lose every path.
 constexpr double kWideBeam = 1e-80;
@@ -74,7 +76,7 @@ constexpr double kInsteadP = 1e-20;
 // again, words k - 1 and k cut off); word k leads from state k to k + 1, or is skipped. Retakes
 // follow the take of the script (a path paying for them before it would fall out of the beam
 // before the take that counts). Returns the final state.
-int robust_grammar(fsg_model_t* fsg, logmath_t* lmath, const std::vector<ScriptWord>& words) {
+int robust_grammar(fsg_model_t* fsg, logmath_t* lmath, const std::vector<ScriptWord>& words, bool end_runs) {
   std::vector<std::pair<int, int32>> loops = {{fsg_model_word_add(fsg, "<sil>"), logmath_log(lmath, kSilenceP)},
                                               {fsg_model_word_add(fsg, "[NOISE]"), logmath_log(lmath, kNoiseP)},
                                               {fsg_model_word_add(fsg, "[SPEECH]"), logmath_log(lmath, kSpeechP)}};
@@ -108,11 +110,32 @@ int robust_grammar(fsg_model_t* fsg, logmath_t* lmath, const std::vector<ScriptW
       fsg_model_trans_add(fsg, k, k + 1, instead_lp, fsg_model_word_add(fsg, w.heard_instead.c_str()));
     if (w.unscripted) {
       fsg_model_trans_add(fsg, k, k + 1, heard_lp, fsg_model_word_add(fsg, w.dict.c_str()));
-      fsg_model_null_trans_add(fsg, k, k + 1, 0);
       continue;
     }
     fsg_model_trans_add(fsg, k, k + 1, 0, fsg_model_word_add(fsg, w.dict.c_str()));
-    fsg_model_null_trans_add(fsg, k, k + 1, skip_lp);
+  }
+  // Skips, each word on its own. The search follows one null transition a frame, and drops one
+  // that falls past its word beam (-wbeam 7e-29, ~ -630), so two in a row (~ -900) are never
+  // taken: words left out in a row are squeezed in (squeezed_out finds them) or, where there is
+  // no room, leave no path at all ("you know" left out at the end of a line that ends the audio).
+  // With `end_runs` (the last resort, transcript), the script's first or last words left out are
+  // one event: a skip's prior and a little more per further word, one null transition each run.
+  // Not within the line: runs there took another line's script ("this is the montreal forced
+  // aligner" over "no": "montreal forced" skipped, half the words found), and runs that cheap
+  // everywhere took words in noisy lines (the hesitation test fell back on 2 of 4 lines).
+  const int32 skip_more_lp = logmath_log(lmath, kSkipMoreP);
+  const auto run_lp = [&](int from, int to) {  // words [from, to) skipped at once
+    int32 lp = 0;
+    std::size_t scripted = 0;
+    for (int j = from; j < to; ++j)
+      if (!words[static_cast<std::size_t>(j)].unscripted) lp += scripted++ == 0 ? skip_lp : skip_more_lp;
+    return scripted <= kMaxSkipRun ? std::optional<int32>(lp) : std::nullopt;
+  };
+  for (int k = 0; k < n; ++k) {
+    fsg_model_null_trans_add(fsg, k, k + 1, *run_lp(k, k + 1));
+    if (!end_runs) continue;
+    if (auto lp = run_lp(k, n); lp && k + 1 < n) fsg_model_null_trans_add(fsg, k, n, *lp);
+    if (auto lp = run_lp(0, k + 1); lp && k > 0) fsg_model_null_trans_add(fsg, 0, k + 1, *lp);
   }
   return n;
 }
@@ -265,8 +288,8 @@ bool SpeechEngine::Impl::align_grammar(Decoders& d, const std::vector<ScriptWord
 bool SpeechEngine::Impl::align_words(Decoders& d, std::vector<ScriptWord>& words, const std::vector<int16_t>& pcm,
                                      std::vector<bool>& sil_before, std::vector<TimedWord>& spans, int32& score,
                                      int& frames, std::vector<std::pair<double, double>>* pauses, std::size_t* prefix,
-                                     Gaps* gaps) {
-  ps_decoder_t* ps = word_grammar_decoder(d);
+                                     Gaps* gaps, WordSearch how) {
+  ps_decoder_t* ps = how.full_resolution ? d.aligner.get() : word_grammar_decoder(d);
   logmath_t* lmath = ps_get_logmath(ps);
   fsg_model_t* fsg = fsg_model_init(kAlignSearch, lmath, 1.0f, static_cast<int>(2 * words.size() + 2));
   const int32 half = logmath_log(lmath, 0.5);
@@ -277,7 +300,7 @@ bool SpeechEngine::Impl::align_words(Decoders& d, std::vector<ScriptWord>& words
   const int32 alt_lp = logmath_log(lmath, 1e-8);
   int state = 0;
   if (gaps) {
-    state = robust_grammar(fsg, lmath, words);
+    state = robust_grammar(fsg, lmath, words, how.end_runs);
   } else {
     auto optional_sil = [&](int from) {
       fsg_model_trans_add(fsg, from, from + 1, half, sil);
@@ -378,6 +401,105 @@ bool SpeechEngine::Impl::align_words(Decoders& d, std::vector<ScriptWord>& words
   return done == words.size();  // fewer: the grammar did not fit
 }
 
+// Script words the audio lacks, squeezed in anyway: the word grammar's cheap scoring (-ds 2
+// -topn 4) lets a word pass through a breath, or between two others, near its shortest path (3
+// frames a phone) rather than pay for its skip. Each run of words that short in `spans` (the word
+// grammar's, or the state alignment's) and not yet `checked` is aligned again at full resolution
+// (the aligner's scoring) over its stretch and its neighbours', with the run and without it. Where
+// the path without it scores better by more than the grammar's skip prior for each of its words
+// (the choice the grammar makes, made on exact scores), where the path with it skips it, or where
+// there is a path only without it, the run is not in the audio. Returns those words, and marks
+// every word looked at in `checked`.
+std::vector<std::size_t> SpeechEngine::Impl::squeezed_out(Decoders& d, const std::vector<ScriptWord>& words,
+                                                          const std::vector<int16_t>& pcm,
+                                                          const std::vector<TimedWord>& spans, std::vector<char>& checked) {
+  constexpr double kMinFramesPerPhone = 3;  // the HMMs' three states
+  constexpr double kSlackS = 0.02;          // within this of the shortest path: squeezed
+  constexpr double kEdgeS = 0.3;            // a run at the line's start or end: this much audio beside it
+  const std::size_t n = words.size();
+  std::vector<std::size_t> out;
+  if (!d.internal_ok || spans.size() != n) return out;
+  checked.resize(n, 0);
+  // A path's score is in the acoustic scores' units: log base 1.0001, shifted (SENSCR_SHIFT).
+  const double skip_cost = -double(logmath_log(ps_get_logmath(d.aligner.get()), kSkipP)) / 1024.0;
+  const double length = double(pcm.size()) / kSpeechRate;
+  const auto squeezed = [&](std::size_t k) {
+    if (checked[k] || !spans[k].in_audio || words[k].unscripted) return false;
+    return spans[k].end - spans[k].start <= kMinFramesPerPhone * double(words[k].phones.size()) * kFrame + kSlackS;
+  };
+  // The robust grammar over the stretch: its path's score, and the words it kept.
+  const auto realign = [&](std::vector<ScriptWord> local, const std::vector<int16_t>& window, std::vector<TimedWord>& kept) {
+    for (auto& w : local) w.retakes = false;
+    std::vector<bool> sb;
+    Gaps local_gaps;
+    int32 score = 0;
+    int frames = 0;
+    const bool ok = !local.empty() && align_words(d, local, window, sb, kept, score, frames, nullptr, nullptr, &local_gaps,
+                                                  {.full_resolution = true});
+    return ok && kept.size() == local.size() ? std::optional<double>(score) : std::nullopt;
+  };
+  const auto all_in = [](auto b, auto e) { return std::all_of(b, e, [](const TimedWord& w) { return w.in_audio; }); };
+  for (std::size_t a = 0; a < n;) {
+    if (!squeezed(a)) {
+      ++a;
+      continue;
+    }
+    std::size_t b = a + 1;
+    while (b < n && squeezed(b)) ++b;  // words [a, b) are squeezed
+    // The neighbours: the nearest words on either side that are in the audio.
+    std::size_t p = a, q = b;
+    while (p > 0 && !spans[p - 1].in_audio) --p;
+    while (q < n && !spans[q].in_audio) ++q;
+    const bool prev = p > 0, next = q < n;
+    const double t0 = prev ? spans[p - 1].start : std::max(0.0, spans[a].start - kEdgeS);
+    const double t1 = next ? spans[q].end : std::min(length, spans[b - 1].end + kEdgeS);
+    const auto s0 = std::min(pcm.size(), static_cast<std::size_t>(t0 * kSpeechRate));
+    const auto s1 = std::min(pcm.size(), static_cast<std::size_t>(t1 * kSpeechRate));
+    const std::vector<int16_t> window(pcm.begin() + static_cast<std::ptrdiff_t>(s0), pcm.begin() + static_cast<std::ptrdiff_t>(std::max(s0, s1)));
+    std::vector<ScriptWord> local, neighbours;
+    if (prev) neighbours.push_back(words[p - 1]);
+    if (next) neighbours.push_back(words[q]);
+    if (prev) local.push_back(words[p - 1]);
+    local.insert(local.end(), words.begin() + static_cast<std::ptrdiff_t>(a), words.begin() + static_cast<std::ptrdiff_t>(b));
+    if (next) local.push_back(words[q]);
+    std::vector<TimedWord> with_kept, without_kept;
+    const auto with = realign(local, window, with_kept);
+    const auto without = realign(neighbours, window, without_kept);
+    const bool anchored = with && (!prev || with_kept.front().in_audio) && (!next || with_kept.back().in_audio);
+    const auto run = with_kept.begin() + (prev ? 1 : 0);
+    const bool skipped = anchored && !all_in(run, run + static_cast<std::ptrdiff_t>(b - a));
+    // Without the run the neighbours fit at full resolution and with it nothing does: no room for it.
+    const bool no_room = !with && without && all_in(without_kept.begin(), without_kept.end());
+    const double gain = with && without && all_in(without_kept.begin(), without_kept.end()) ? *without - *with : 0.0;
+    const bool drop = skipped || no_room || gain > skip_cost * double(b - a);
+    for (std::size_t k = a; k < b; ++k) {
+      checked[k] = 1;
+      log::debug("'{}' squeezed into {:.2f}-{:.2f} s ({} phones); at full resolution {:.0f} better without {} word(s) (a skip costs {:.0f}){}: {}",
+                 words[k].text, spans[k].start, spans[k].end, words[k].phones.size(), gain, b - a, skip_cost,
+                 skipped ? ", skipped" : no_room ? ", no room" : "", drop ? "not in the audio" : "kept");
+      if (drop) out.push_back(k);
+    }
+    a = b;
+  }
+  return out;
+}
+
+namespace {
+
+// The word grammar's result without words it took that are not in the audio: each is skipped
+// where it was, and its frames join the gap before it (a silence, for the state alignment).
+void leave_out(const std::vector<std::size_t>& dropped, std::vector<TimedWord>& spans, std::vector<bool>& sil_before,
+               Gaps* gaps) {
+  for (std::size_t k : dropped) {
+    if (gaps) (*gaps)[k].push_back({"<sil>", spans[k].start, spans[k].end});
+    sil_before[k] = true;
+    spans[k].in_audio = false;
+    spans[k].end = spans[k].start;
+  }
+}
+
+}  // namespace
+
 // Internal route: Viterbi state alignment of the script's cross-word triphones (ChainAligner) on
 // PocketSphinx's senone scores. `spans` (the word grammar's word times, when given) bound the
 // frames each word's phones may take, so that a frame scores only the phones near it; a path
@@ -433,7 +555,8 @@ bool SpeechEngine::Impl::align_states(Decoders& d, const std::vector<ScriptWord>
       continue;
     }
     if (sil_before[k]) ok = add("<sil>", {-1, 1, k});
-    if (k < words.size() && ok) ok = add(words[k].dict, {static_cast<int>(k), words[k].phones.size(), k});
+    if (k < words.size() && ok && (!spans || k >= spans->size() || (*spans)[k].in_audio))
+      ok = add(words[k].dict, {static_cast<int>(k), words[k].phones.size(), k});
   }
   std::size_t want = 0;
   for (auto& s : seq) want += s.n;
@@ -606,7 +729,8 @@ SpeechEngine::Impl::TranscriptResult SpeechEngine::Impl::transcript(Decoders& d,
   // searched for speech outside the script.
   Gaps gaps;
   bool robust = check && d.internal_ok;
-  bool wide_beams = false;
+  std::vector<char> checked;  // words squeezed_out has looked at
+  bool unvouched = false;  // a last resort's path: its score alone does not vouch for it (below)
   const std::vector<ScriptWord> script = robust && !first ? words : std::vector<ScriptWord>{};  // as given
   if (robust) {
     for (std::string_view h : kHesitations)
@@ -636,15 +760,29 @@ SpeechEngine::Impl::TranscriptResult SpeechEngine::Impl::transcript(Decoders& d,
       log::debug("word grammar: no path; again with wider beams");
       WideBeams wide(ps_get_config(word_grammar_decoder(d)));
       ok = align_words(d, words, pcm, sil_before, spans, gscore, frames);
-      wide_beams = ok;
+      unvouched = ok;
+    }
+    if (!ok && check) {
+      // No room for words the actor left out in a row (the script's last words, where the audio
+      // ends with the line before them): the robust grammar with its first or last words skipped
+      // at once.
+      log::debug("word grammar: no path; the robust grammar with the script's ends skippable at once");
+      robust = true;
+      ok = align_words(d, words, pcm, sil_before, spans, gscore, frames, nullptr, nullptr, &gaps, {.end_runs = true});
+      unvouched = ok;
     }
     if (ok) {
+      if (check) leave_out(squeezed_out(d, words, pcm, spans, checked), spans, sil_before, robust ? &gaps : nullptr);
       r.piece.words = spans;
       for (const auto& gap : gaps)
         r.retakes += static_cast<std::size_t>(
             std::count_if(gap.begin(), gap.end(), [](const GapToken& t) { return is_retake(t.dict); }));
-      if (robust) find_unscripted(d, pcm, words, spans, gaps, r);
-      else r.unaligned = unaligned_share(pcm, spans);
+      if (robust) {
+        find_unscripted(d, pcm, words, spans, gaps, r);
+      } else {
+        r.unaligned = unaligned_share(pcm, spans);
+        r.found = found_share(words, spans);
+      }
     }
   } else {
     ok = align_grammar(d, words, pcm, r.piece, sil_before, gscore, frames);
@@ -660,7 +798,7 @@ SpeechEngine::Impl::TranscriptResult SpeechEngine::Impl::transcript(Decoders& d,
     r.reference_per_frame = first->reference_per_frame;
     r.gap = r.reference_per_frame - r.score_per_frame;
     r.referenced = true;
-  } else if (check && (r.score_per_frame < cfg.reference_below_per_frame || wide_beams)) {
+  } else if (check && (r.score_per_frame < cfg.reference_below_per_frame || unvouched)) {
     int32 pscore = 0;
     phones(d, pcm, &pscore);
     r.reference_per_frame = frames > 0 ? double(pscore) / frames : 0.0;
@@ -672,7 +810,17 @@ SpeechEngine::Impl::TranscriptResult SpeechEngine::Impl::transcript(Decoders& d,
   r.aligned = true;
   if (d.internal_ok) {
     Piece sp;
-    if (align_states(d, words, sil_before, pcm, sp, frame_codebook, &r.piece.words, robust ? &gaps : nullptr)) {
+    bool states_ok = align_states(d, words, sil_before, pcm, sp, frame_codebook, &r.piece.words, robust ? &gaps : nullptr);
+    if (check && states_ok) {
+      // The state alignment's exact scores can squeeze a word the grammar pass gave more room ("you"
+      // in the silence before a line that starts later in its script): those words once more.
+      if (const auto dropped = squeezed_out(d, words, pcm, sp.words, checked); !dropped.empty()) {
+        leave_out(dropped, r.piece.words, sil_before, robust ? &gaps : nullptr);
+        r.found = found_share(words, r.piece.words);
+        states_ok = align_states(d, words, sil_before, pcm, sp, frame_codebook, &r.piece.words, robust ? &gaps : nullptr);
+      }
+    }
+    if (states_ok) {
       // Hesitations from the state alignment, speech heard in the gaps from find_unscripted (both
       // only with the robust grammar), in order and their runs joined.
       sp.unscripted.insert(sp.unscripted.end(), r.piece.unscripted.begin(), r.piece.unscripted.end());

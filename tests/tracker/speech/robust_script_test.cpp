@@ -543,6 +543,14 @@ TEST(RobustScript, WordsAddedDroppedOrChangedAreReportedAndTheRestAligned) {
     w.insert(w.begin() + 5, "very");
     w.insert(w.begin() + 1, "all");
     edits.push_back({1, w, {"all", "very"}, {}});
+    // Two words the audio lacks at the end of the line, where the audio ends with the line: the
+    // word grammar's search cannot skip two in a row (its word beam drops the second skip) and
+    // there is no room to squeeze them in, so no grammar had a path and the script fell back to
+    // recognition. (The same words at the line's start or inside it, and fillers the script has
+    // where the audio has a breath, are not all reported yet: docs/speech.md.)
+    w = words_of(kLines[0]);  // the birch canoe slid on the smooth planks near the shore
+    w.insert(w.end(), {"you", "know"});
+    edits.push_back({0, w, {"you", "know"}, {}});
     // Audio has words the script lacks.
     w = words_of(kLines[2]);  // four hours of steady work faced us all that day
     w.erase(w.begin() + 3);   // steady

@@ -100,16 +100,19 @@ TEST(SpeechDev, OwnScriptsHoldAndOtherLinesScriptsAreCaught) {
     AlignReport rep;
     auto a = engine().align_transcript(clips[i], lines[j].second, &rep);
     ASSERT_TRUE(a) << a.error().describe();
-    if (rep.script_mismatch) ++caught;
+    // Thrown away, or (a near-copy of the audio's line) aligned with the words the line lacks
+    // reported as not in the audio.
+    if (rep.script_mismatch || reference::deviations_reported(*a, lines[i].second)) ++caught;
     else std::printf("audio %s took the script of %s\n", lines[i].first.c_str(), lines[j].first.c_str());
   }
   std::printf("speech-dev: %zu of %zu fell back; other lines' scripts caught on %zu\n", fallbacks, lines.size(), caught);
   // Measured 1 of 38 (mfa_creaky, 17/frame below free phone decoding); 2 before the plain grammar's
   // retry with wider beams (mfa_extra_falsetto2: no path).
   EXPECT_LE(fallbacks, 1u);
-  // Measured 36 of 38 (the goal is 95%): the two taken are near-copies of their audio's phrase, one
-  // or two words added ("you know montreal forced aligner" over "montreal forced aligner").
-  EXPECT_GE(caught + 2, lines.size());
+  // The goal, 95% (measured 38 of 38). Two are near-copies of their audio's phrase with words added
+  // ("you know montreal forced aligner" over "montreal forced aligner"): before squeezed words were
+  // checked at full resolution they were aligned whole, 36 of 38.
+  EXPECT_GE(20 * caught, 19 * lines.size());
 }
 
 TEST(SpeechDev, RecognitionBeatsStockPocketsphinx) {

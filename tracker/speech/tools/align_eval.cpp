@@ -3,7 +3,10 @@
 // to recognition, the share of its words found, speech outside it, CPU time as a multiple of real
 // time, and (speech-dev's four reference files) word boundaries within 20 and 50 ms. Then every file
 // against the scripts of other files (--wrong K: the files K, 2K, ... further on in the list):
-// the share reported as not matching.
+// the share reported as not matching: the script thrown away, or, where most of it is the audio's
+// own line (a script with words the actor left out), every word of it the audio's line lacks
+// reported as not in the audio, and speech outside it listed where the audio's line has words it
+// lacks.
 //
 //   persona_align_eval DIR [--wrong K] [--offsets N]
 #include <cstdio>
@@ -129,7 +132,7 @@ int main(int argc, char** argv) {
               fallbacks, files.size(), w20, wt, wt ? 100.0 * w20 / wt : 0.0, w50, wt ? 100.0 * w50 / wt : 0.0,
               audio > 0 ? cpu / audio : 0.0, audio);
   if (wrong_step == 0) return 0;
-  std::size_t caught = 0, trials = 0;
+  std::size_t caught = 0, parted = 0, trials = 0;
   for (std::size_t i = 0; i < files.size(); ++i) {
     for (std::size_t o = 1; o <= offsets; ++o) {
       const std::size_t j = (i + o * wrong_step) % files.size();
@@ -138,14 +141,17 @@ int main(int argc, char** argv) {
       auto a = engine->align_transcript(clips[i], files[j].second, &rep);
       if (!a) continue;
       ++trials;
-      if (rep.script_mismatch) ++caught;
-      else
+      const bool reported = rep.script_mismatch || reference::deviations_reported(*a, files[i].second);
+      if (reported) ++caught;
+      if (reported && !rep.script_mismatch) ++parted;
+      if (!reported)
         std::printf("not caught: audio %s with the script of %s (gap %.1f/frame, %.0f%% unaligned, %.0f%% of words found)\n",
                     files[i].first.c_str(), files[j].first.c_str(), rep.score_gap_per_frame, 100 * rep.unaligned_speech,
                     100 * rep.words_found);
     }
   }
-  std::printf("wrong scripts: %zu of %zu (%.1f%%) reported as not matching\n", caught, trials,
-              trials ? 100.0 * caught / trials : 0.0);
+  std::printf("wrong scripts: %zu of %zu (%.1f%%) reported as not matching (%zu of them aligned, with where they part "
+              "from the audio's line)\n",
+              caught, trials, trials ? 100.0 * caught / trials : 0.0, parted);
   return 0;
 }

@@ -11,6 +11,7 @@
 #include <utility>
 #include <vector>
 
+#include "persona/core/edit_path.h"
 #include "persona/tracker/speech.h"
 
 namespace persona::reference {
@@ -109,6 +110,22 @@ inline std::pair<std::size_t, std::size_t> word_agreement(const std::vector<RefW
     }
   }
   return {within, total};
+}
+
+// Whether the alignment of a script that is not the audio's own line says where the two part:
+// every script word the line lacks (by the edit path between them) is not in the audio, and where
+// the line has words the script lacks, speech outside the script is listed. A near-copy of the
+// line (words the actor left out) is aligned, not thrown away, so this is how it is caught.
+inline bool deviations_reported(const Alignment& a, const std::string& own_line) {
+  std::vector<std::string> script;
+  const std::vector<std::string> own = normalize_text(own_line);
+  for (const auto& w : a.words) script.push_back(w.word);
+  const EditPath path = edit_path(script, own);
+  for (std::size_t k = 0; k < script.size(); ++k) {
+    const long j = path.ref_to_hyp[k];
+    if ((j < 0 || own[static_cast<std::size_t>(j)] != script[k]) && a.words[k].in_audio) return false;
+  }
+  return path.insertions + path.substitutions == 0 || !a.unscripted.empty();
 }
 
 }  // namespace persona::reference
