@@ -464,10 +464,10 @@ std::vector<std::size_t> SpeechEngine::Impl::squeezed_out(Decoders& d, const std
     if (next) local.push_back(words[q]);
     std::vector<TimedWord> with_kept, without_kept;
     const auto with = realign(local, window, with_kept);
-    const auto without = realign(neighbours, window, without_kept);
     const bool anchored = with && (!prev || with_kept.front().in_audio) && (!next || with_kept.back().in_audio);
     const auto run = with_kept.begin() + (prev ? 1 : 0);
     const bool skipped = anchored && !all_in(run, run + static_cast<std::ptrdiff_t>(b - a));
+    const auto without = skipped ? std::nullopt : realign(neighbours, window, without_kept);
     // Without the run the neighbours fit at full resolution and with it nothing does: no room for it.
     const bool no_room = !with && without && all_in(without_kept.begin(), without_kept.end());
     const double gain = with && without && all_in(without_kept.begin(), without_kept.end()) ? *without - *with : 0.0;
