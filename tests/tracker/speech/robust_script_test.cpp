@@ -544,10 +544,12 @@ TEST(RobustScript, WordsAddedDroppedOrChangedAreReportedAndTheRestAligned) {
     w.insert(w.begin() + 1, "all");
     edits.push_back({1, w, {"all", "very"}, {}});
     // Two words the audio lacks at the end of the line, where the audio ends with the line: the
-    // word grammar's search cannot skip two in a row (its word beam drops the second skip) and
-    // there is no room to squeeze them in, so no grammar had a path and the script fell back to
-    // recognition. (The same words at the line's start or inside it, and fillers the script has
-    // where the audio has a breath, are not all reported yet: docs/speech.md.)
+    // word grammar's search cannot skip two in a row (its word beam drops the second skip), so
+    // the plain grammar with wider beams squeezed them into the line's last 0.12 s and they were
+    // aligned as spoken (on clean flite speech ending the same way no grammar had a path, and the
+    // script fell back to recognition). At full resolution only the line without them has a path.
+    // (The same words at the line's start or inside it, and fillers the script has where the
+    // audio has a breath, are not all reported yet: docs/speech.md.)
     w = words_of(kLines[0]);  // the birch canoe slid on the smooth planks near the shore
     w.insert(w.end(), {"you", "know"});
     edits.push_back({0, w, {"you", "know"}, {}});
