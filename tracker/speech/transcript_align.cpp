@@ -114,10 +114,12 @@ int robust_grammar(fsg_model_t* fsg, logmath_t* lmath, const std::vector<ScriptW
     }
     fsg_model_trans_add(fsg, k, k + 1, 0, fsg_model_word_add(fsg, w.dict.c_str()));
   }
-  // Skips, each word on its own. The search follows one null transition a frame, and drops one
-  // that falls past its word beam (-wbeam 7e-29, ~ -630), so two in a row (~ -900) are never
-  // taken: words left out in a row are squeezed in (squeezed_out finds them) or, where there is
-  // no room, leave no path at all ("you know" left out at the end of a line that ends the audio).
+  // Skips, each word on its own. The word grammar pass's search (its Viterbi path, -bestpath no)
+  // follows one null transition a frame and drops one that falls past its word beam (-wbeam
+  // 7e-29, ~ -630), so it does not take two in a row (~ -900): words left out in a row are
+  // squeezed in (squeezed_out finds them) or, where there is no room, leave no path at all ("you
+  // know" left out at the end of a line that ends the audio). The aligner's decoder, whose path
+  // comes from its lattice, does take two (squeezed_out's "skipped").
   // With `end_runs` (the last resort, transcript), the script's first or last words left out are
   // one event: a skip's prior and a little more per further word, one null transition each run.
   // Not within the line: runs there took another line's script ("this is the montreal forced
@@ -420,8 +422,10 @@ std::vector<std::size_t> SpeechEngine::Impl::squeezed_out(Decoders& d, const std
   std::vector<std::size_t> out;
   if (!d.internal_ok || spans.size() != n) return out;
   checked.resize(n, 0);
-  // A path's score is in the acoustic scores' units: log base 1.0001, shifted (SENSCR_SHIFT).
-  const double skip_cost = -double(logmath_log(ps_get_logmath(d.aligner.get()), kSkipP)) / 1024.0;
+  // A path's score is in the acoustic scores' units: log base 1.0001 shifted right by
+  // PocketSphinx's SENSCR_SHIFT (10, not in its public headers).
+  constexpr int kScoreShift = 10;
+  const double skip_cost = -double(logmath_log(ps_get_logmath(d.aligner.get()), kSkipP)) / double(1 << kScoreShift);
   const double length = double(pcm.size()) / kSpeechRate;
   const auto squeezed = [&](std::size_t k) {
     if (checked[k] || !spans[k].in_audio || words[k].unscripted) return false;

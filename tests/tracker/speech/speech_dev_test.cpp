@@ -95,8 +95,11 @@ TEST(SpeechDev, OwnScriptsHoldAndOtherLinesScriptsAreCaught) {
     clips.push_back(std::move(*clip));
   }
   constexpr std::size_t kStep = 19;
+  std::size_t trials = 0;
   for (std::size_t i = 0; i < lines.size(); ++i) {
     const std::size_t j = (i + kStep) % lines.size();
+    if (lines[j].second == lines[i].second) continue;  // the same line: not another's (as persona_align_eval)
+    ++trials;
     AlignReport rep;
     auto a = engine().align_transcript(clips[i], lines[j].second, &rep);
     ASSERT_TRUE(a) << a.error().describe();
@@ -105,14 +108,16 @@ TEST(SpeechDev, OwnScriptsHoldAndOtherLinesScriptsAreCaught) {
     if (rep.script_mismatch || reference::deviations_reported(*a, lines[i].second)) ++caught;
     else std::printf("audio %s took the script of %s\n", lines[i].first.c_str(), lines[j].first.c_str());
   }
-  std::printf("speech-dev: %zu of %zu fell back; other lines' scripts caught on %zu\n", fallbacks, lines.size(), caught);
+  std::printf("speech-dev: %zu of %zu fell back; other lines' scripts caught on %zu of %zu\n", fallbacks, lines.size(),
+              caught, trials);
   // Measured 1 of 38 (mfa_creaky, 17/frame below free phone decoding); 2 before the plain grammar's
   // retry with wider beams (mfa_extra_falsetto2: no path).
   EXPECT_LE(fallbacks, 1u);
   // The goal, 95% (measured 38 of 38). Two are near-copies of their audio's phrase with words added
   // ("you know montreal forced aligner" over "montreal forced aligner"): before squeezed words were
   // checked at full resolution they were aligned whole, 36 of 38.
-  EXPECT_GE(20 * caught, 19 * lines.size());
+  ASSERT_GE(trials, 20u);
+  EXPECT_GE(20 * caught, 19 * trials);
 }
 
 TEST(SpeechDev, RecognitionBeatsStockPocketsphinx) {
