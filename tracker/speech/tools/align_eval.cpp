@@ -6,15 +6,20 @@
 // the share reported as not matching: the script thrown away, or, where most of it is the audio's
 // own line (a script with words the actor left out), every word of it the audio's line lacks
 // reported as not in the audio, and speech outside it listed where the audio's line has words it
-// lacks.
+// lacks. With --edits, every script of three words or more edited three ways, each alone: a word
+// dropped (the audio has it and the script not: it should be listed as speech outside the
+// script), a word of another line added (it should be reported not in the audio), a word changed
+// for one of another line (both); and the words the edit left alone against the unedited
+// alignment.
 //
-//   persona_align_eval DIR [--wrong K] [--offsets N]
+//   persona_align_eval DIR [--wrong K] [--offsets N] [--edits]
 #include <cstdio>
 #include <cstdlib>
 #include <ctime>
 #include <fstream>
 #include <iostream>
 #include <map>
+#include <optional>
 
 #include "persona/core/log.h"
 #include "persona/tracker/audio.h"
@@ -54,10 +59,12 @@ int main(int argc, char** argv) {
   set_log_level(std::getenv("PERSONA_TEST_DEBUG") ? LogLevel::debug : LogLevel::error);  // debug: why a file fell back
   const fs::path dir = argv[1];
   std::size_t wrong_step = 0, offsets = 1;
-  for (int i = 2; i + 1 < argc; ++i) {
+  bool edits = false;
+  for (int i = 2; i < argc; ++i) {
     const std::string a = argv[i];
-    if (a == "--wrong") wrong_step = std::stoul(argv[++i]);
-    else if (a == "--offsets") offsets = std::stoul(argv[++i]);
+    if (a == "--edits") edits = true;
+    else if (a == "--wrong" && i + 1 < argc) wrong_step = std::stoul(argv[++i]);
+    else if (a == "--offsets" && i + 1 < argc) offsets = std::stoul(argv[++i]);
   }
   std::vector<std::pair<std::string, std::string>> files;
   {
@@ -93,6 +100,7 @@ int main(int argc, char** argv) {
     clips.push_back(std::move(c.value()));
   }
   std::size_t fallbacks = 0, w20 = 0, w50 = 0, wt = 0;
+  std::vector<std::optional<Alignment>> own(files.size());  // each file aligned to its own script
   std::string notes;
   double audio = 0, cpu = 0;
   std::printf("| file | s | fallback | gap / frame | unaligned | words not found | unscripted | within 20 ms | within 50 ms | x real time |\n");
@@ -108,6 +116,7 @@ int main(int argc, char** argv) {
     }
     audio += clips[i].duration();
     cpu += sec;
+    if (!rep.used_recognition) own[i] = *a;
     fallbacks += rep.used_recognition ? 1 : 0;
     if (rep.used_recognition && !rep.warnings.empty()) notes += files[i].first + ": " + rep.warnings.front() + "\n";
     std::string b20 = "", b50 = "";
@@ -131,6 +140,49 @@ int main(int argc, char** argv) {
               "within 50 ms; %.4f x real time (CPU, %.1f s of audio)\n",
               fallbacks, files.size(), w20, wt, wt ? 100.0 * w20 / wt : 0.0, w50, wt ? 100.0 * w50 / wt : 0.0,
               audio > 0 ? cpu / audio : 0.0, audio);
+  if (edits) {
+    struct Tally {
+      std::size_t trials = 0, fell_back = 0, added_reported = 0, dropped_listed = 0, wrongly_missing = 0;
+      std::size_t b20 = 0, bt = 0;
+    };
+    std::map<std::string, Tally> tally;
+    for (std::size_t i = 0; i < files.size(); ++i) {
+      if (!own[i]) continue;  // its own script fell back: nothing to measure an edit against
+      const std::vector<std::string> w = normalize_text(files[i].second);
+      if (w.size() != own[i]->words.size()) continue;
+      const std::string foreign = reference::foreign_word(w, normalize_text(files[(i + 1) % files.size()].second));
+      for (const reference::ScriptEdit& e : reference::edits_of(w, foreign)) {
+        Tally& t = tally[e.kind];
+        ++t.trials;
+        AlignReport rep;
+        auto a = engine->align_transcript(clips[i], reference::joined(e.words), &rep);
+        if (!a || rep.used_recognition || a->words.size() != e.words.size()) {
+          ++t.fell_back;
+          std::printf("%s: %s '%s' fell back\n", files[i].first.c_str(), e.kind, reference::joined(e.words).c_str());
+          continue;
+        }
+        const reference::EditOutcome o = reference::score_edit(e, *own[i], *a);
+        t.added_reported += e.added >= 0 && o.added_reported;
+        t.dropped_listed += e.dropped >= 0 && o.dropped_listed;
+        t.wrongly_missing += o.wrongly_missing.size();
+        t.b20 += o.within_20ms;
+        t.bt += o.boundaries;
+        if (!o.added_reported || !o.dropped_listed || !o.wrongly_missing.empty())
+          std::printf("%s: %s '%s':%s%s%s\n", files[i].first.c_str(), e.kind, reference::joined(e.words).c_str(),
+                      o.added_reported ? "" : " the added word aligned;", o.dropped_listed ? "" : " the dropped word not listed;",
+                      o.wrongly_missing.empty() ? "" : (" reported not in the audio: " + reference::joined(o.wrongly_missing)).c_str());
+      }
+    }
+    for (const auto& [kind, t] : tally) {
+      const bool adds = kind != "dropped", drops = kind != "added";
+      std::printf("edits, a word %s: %zu scripts, %zu fell back;%s%s %zu other words reported not in the audio; "
+                  "%zu/%zu (%.1f%%) boundaries of the words left alone within 20 ms of the unedited alignment\n",
+                  kind.c_str(), t.trials, t.fell_back,
+                  adds ? fmt::format(" {} of the words put in reported not in the audio;", t.added_reported).c_str() : "",
+                  drops ? fmt::format(" {} of the spoken words taken out listed as outside the script;", t.dropped_listed).c_str() : "",
+                  t.wrongly_missing, t.b20, t.bt, t.bt ? 100.0 * double(t.b20) / double(t.bt) : 0.0);
+    }
+  }
   if (wrong_step == 0) return 0;
   std::size_t caught = 0, parted = 0, trials = 0;
   for (std::size_t i = 0; i < files.size(); ++i) {
