@@ -67,6 +67,13 @@ constexpr double kMinHeardS = 0.25;
 // Words heard there with a lower posterior are taken for noise (a breath heard as "then" at 0.45,
 // a cough as "if" at 0.56 in the spliced-noise test).
 constexpr double kMinHeardConfidence = 0.6;
+// A stretch the grammar called silence, with this much of it loud, is quiet speech where free
+// phone decoding puts speech phones on this share of it: a short word the script lacks between
+// two it has ("ten" in "go forward ten meters" with the script "go forward meters": T AE N over
+// 79%, 0.19 s loud; speech-dev's own scripts' silences: none over 60% with 0.1 s loud but
+// mfa_creaky's creaky "aligner").
+constexpr double kMinQuietSpeechS = 0.1;
+constexpr double kMinPhonesShare = 0.6;
 
 }  // namespace
 
@@ -90,8 +97,9 @@ double SpeechEngine::Impl::found_share(const std::vector<ScriptWord>& script, co
 }
 
 // What the robust word grammar left outside the script's words: each gap's run of silences and
-// noises (a hesitation splits it) that holds [SPEECH] and kMinHeardS of loud frames or more is
-// recognised; words heard there are speech outside the script (r.piece.unscripted) and stay
+// noises (a hesitation splits it) that holds [SPEECH] and kMinHeardS of loud frames or more, or
+// that is quiet speech (kMinQuietSpeechS, kMinPhonesShare), is recognised; words heard there with
+// kMinHeardConfidence are speech outside the script (r.piece.unscripted) and stay
 // unaligned speech, the rest is non-speech and explained. Hesitations are speech outside the
 // script too (a script of one word over a sentence must not pass as "hi, um um um").
 // Sets r.unaligned and r.found.
@@ -113,17 +121,30 @@ void SpeechEngine::Impl::find_unscripted(Decoders& d, const std::vector<int16_t>
     for (auto f = b; f < e; ++f) covered[f] = 1;
   }
   r.found = found_share(script, words);
-  // `speech`: the run holds [SPEECH] (+SPN+ scored above silence and +NSN+ there).
+  // `speech_token`: the run holds [SPEECH] (+SPN+ scored above silence and +NSN+ there).
   auto check_stretch = [&](double b_s, double e_s, bool speech_token) {
     auto [b, e] = frames_of(b_s, e_s);
     const auto n_loud = static_cast<std::size_t>(std::count(loud.begin() + static_cast<std::ptrdiff_t>(b),
                                                             loud.begin() + static_cast<std::ptrdiff_t>(std::max(b, e)), 1));
+    const double loud_s = double(n_loud) * kFrame;
+    const auto s0 = b * 160, s1 = std::min(pcm.size(), e * 160);
+    const auto part = [&] {
+      return std::vector<int16_t>(pcm.begin() + static_cast<std::ptrdiff_t>(s0), pcm.begin() + static_cast<std::ptrdiff_t>(std::max(s0, s1)));
+    };
+    // Without [SPEECH]: quiet speech where free phone decoding puts speech phones on most of it.
+    const auto quiet_speech = [&] {
+      if (loud_s < kMinQuietSpeechS) return false;
+      int32 score = 0;
+      double on = 0;
+      for (const auto& p : phones(d, part(), &score).phones) on += p.end - p.start;
+      const double share = on / std::max(e_s - b_s, kFrame);
+      log::debug("gap {:.2f}-{:.2f} s ({} loud frames): speech phones on {:.0f}% of it", b_s, e_s, n_loud, 100 * share);
+      return share >= kMinPhonesShare;
+    };
     bool speech = false;
-    if (speech_token && double(n_loud) * kFrame >= kMinHeardS) {
-      const auto s0 = b * 160, s1 = std::min(pcm.size(), e * 160);
-      const std::vector<int16_t> part(pcm.begin() + static_cast<std::ptrdiff_t>(s0), pcm.begin() + static_cast<std::ptrdiff_t>(s1));
+    if (speech_token ? loud_s >= kMinHeardS : quiet_speech()) {
       std::vector<std::string> entries;
-      const Piece heard = decode_words(recognizer(d), part, entries);
+      const Piece heard = decode_words(recognizer(d), part(), entries);
       std::string text;
       for (const auto& w : heard.words) {
         log::debug("gap {:.2f}-{:.2f} s: heard '{}' ({:.2f})", b_s, e_s, w.word, w.confidence);

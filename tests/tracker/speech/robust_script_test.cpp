@@ -632,6 +632,56 @@ TEST(RobustScript, WordsAddedDroppedOrChangedAreReportedAndTheRestAligned) {
   EXPECT_GE(total.boundary_share(), 0.85);
 }
 
+// A word the script lacks, said 12 dB quieter than the rest over a faint noise floor: the word
+// grammar calls it silence, between two words the script has. Free phone decoding puts speech
+// phones on most of that silence, so recognition names it and it is listed as speech outside the
+// script (slt's "ten" heard as "n.", "steady" as "daddy"); the others are put on a hesitation
+// ("um", listed too) or on their neighbours.
+TEST(RobustScript, AQuietWordTheScriptLacksIsListed) {
+  const std::pair<const char*, const char*> cases[] = {{"go forward ten meters", "ten"},
+                                                       {"the birch canoe slid on the smooth planks", "smooth"},
+                                                       {"four hours of steady work faced us", "steady"},
+                                                       {"glue the sheet to the dark blue background", "dark"},
+                                                       {"the juice of lemons makes a fine punch", "fine"}};
+  std::size_t listed = 0, trials = 0;
+  for (const char* voice : {"slt", "kal"}) {
+    for (const auto& [text, word] : cases) {
+      const synth::SynthUtterance u = say(text, voice);
+      AudioClip clip;
+      clip.samples = u.samples;
+      auto ref = engine().align_transcript(clip, text);
+      ASSERT_TRUE(ref) << ref.error().describe();
+      const auto w = std::find_if(ref->words.begin(), ref->words.end(), [&](const TimedWord& x) { return x.word == word; });
+      ASSERT_NE(w, ref->words.end());
+      std::mt19937 rng(1);
+      std::normal_distribution<double> floor(0.0, 1e-3);
+      const double quieter = std::pow(10.0, -12.0 / 20.0);
+      for (std::size_t i = 0; i < clip.samples.size(); ++i) {
+        const double t = double(i) / kSpeechRate;
+        const double g = t >= w->start && t < w->end ? quieter : 1.0;
+        clip.samples[i] = static_cast<float>(g * clip.samples[i] + floor(rng));
+      }
+      std::string script;
+      for (const auto& x : normalize_text(text))
+        if (x != word) script += (script.empty() ? "" : " ") + x;
+      AlignReport rep;
+      auto a = engine().align_transcript(clip, script, &rep);
+      ASSERT_TRUE(a) << a.error().describe();
+      EXPECT_FALSE(rep.script_mismatch) << voice << ": " << script;
+      ++trials;
+      const auto u_at = std::find_if(a->unscripted.begin(), a->unscripted.end(), [&](const UnscriptedSpeech& x) {
+        return x.start <= w->end + 0.1 && w->start - 0.1 <= x.end;
+      });
+      if (u_at != a->unscripted.end()) ++listed;
+      std::printf("%s '%s' at %.2f-%.2f s: %s\n", voice, word, w->start, w->end,
+                  u_at != a->unscripted.end() ? ("listed as '" + u_at->heard + "'").c_str() : "not listed");
+    }
+  }
+  std::printf("quiet words the script lacks: %zu of %zu listed\n", listed, trials);
+  // Measured 6 of 10; 4 before quiet silences were checked (only the hesitations).
+  EXPECT_GE(listed, 6u);
+}
+
 TEST(RobustScript, AnotherLinesScriptStaysCaught) {
   std::size_t caught = 0, n = 0;
   for (std::size_t i = 0; i < std::size(kLines); ++i) {

@@ -165,12 +165,13 @@ TEST(SpeechDev, EditedScriptsHoldAndReportTheirEdits) {
   ASSERT_GE(trials, 60u);
   // The goals are no fallback, every edit reported and 85% of the boundaries within 20 ms.
   // Measured: 6 of 81 fall back, 35 of the 54 words put in are reported (24 of 27 added, 11 of 27
-  // changed) and 21 of the 54 spoken words taken out are listed (11 of 27 dropped, 10 of 27
-  // changed: most are put on a silence over quiet speech, or on their neighbours), 13 other words
-  // are reported not in the audio, 91.1% of 1542 boundaries. The bounds hold those figures.
+  // changed) and 23 of the 54 spoken words taken out are listed (12 of 27 dropped, 11 of 27
+  // changed; 21 before quiet silences were checked: most of the rest are put on a silence over
+  // quiet speech that recognition cannot name, or on their neighbours), 13 other words are
+  // reported not in the audio, 91.1% of 1542 boundaries. The bounds hold those figures.
   EXPECT_LE(fell_back, 6u);
   EXPECT_GE(added_reported, 35u);
-  EXPECT_GE(dropped_listed, 21u);
+  EXPECT_GE(dropped_listed, 23u);
   EXPECT_LE(wrongly_missing, 13u);
   EXPECT_GE(double(within), 0.85 * double(boundaries));
 }
