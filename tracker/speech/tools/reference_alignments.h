@@ -136,11 +136,9 @@ inline std::string joined(const std::vector<std::string>& w) {
   return s;
 }
 
-// Scripts edited from a line's own (the edits an actor makes, made on the script instead): a word
-// dropped (the audio has it and the script not), a word of another line added (the script has it
-// and the audio not), and a word changed for one of another line (both), each alone.
-// One edit of a script: the edited words, and for each of them the unedited script's index of the
-// same word (-1 for a word the edit put in).
+// One edit of a line's own script (the edits an actor makes, made on the script instead): the
+// edited words, and for each of them the unedited script's index of the same word (-1 for a word
+// the edit put in).
 struct ScriptEdit {
   const char* kind;
   std::vector<std::string> words;
@@ -156,6 +154,9 @@ inline std::string foreign_word(const std::vector<std::string>& words, const std
   return {};
 }
 
+// A word dropped (the audio has it and the script not), `foreign` added (the script has it and
+// the audio not), and a word changed for `foreign` (both), each alone; none for scripts under
+// three words.
 inline std::vector<ScriptEdit> edits_of(const std::vector<std::string>& w, const std::string& foreign) {
   std::vector<ScriptEdit> out;
   const long n = static_cast<long>(w.size());
@@ -188,7 +189,6 @@ inline std::vector<ScriptEdit> edits_of(const std::vector<std::string>& w, const
   }
   return out;
 }
-
 
 // What an edited script's alignment reports, against the alignment of the line's own script.
 struct EditOutcome {
