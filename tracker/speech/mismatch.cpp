@@ -127,24 +127,26 @@ void SpeechEngine::Impl::find_unscripted(Decoders& d, const std::vector<int16_t>
     const auto n_loud = static_cast<std::size_t>(std::count(loud.begin() + static_cast<std::ptrdiff_t>(b),
                                                             loud.begin() + static_cast<std::ptrdiff_t>(std::max(b, e)), 1));
     const double loud_s = double(n_loud) * kFrame;
-    const auto s0 = b * 160, s1 = std::min(pcm.size(), e * 160);
-    const auto part = [&] {
-      return std::vector<int16_t>(pcm.begin() + static_cast<std::ptrdiff_t>(s0), pcm.begin() + static_cast<std::ptrdiff_t>(std::max(s0, s1)));
-    };
-    // Without [SPEECH]: quiet speech where free phone decoding puts speech phones on most of it.
+    // A run holding [SPEECH] is searched with kMinHeardS of loud frames; one without it is quiet
+    // speech where free phone decoding puts speech phones on most of it.
+    const bool candidate = loud_s >= (speech_token ? kMinHeardS : kMinQuietSpeechS);
+    std::vector<int16_t> part;
+    if (candidate) {
+      const auto s0 = b * 160, s1 = std::max(s0, std::min(pcm.size(), e * 160));
+      part.assign(pcm.begin() + static_cast<std::ptrdiff_t>(s0), pcm.begin() + static_cast<std::ptrdiff_t>(s1));
+    }
     const auto quiet_speech = [&] {
-      if (loud_s < kMinQuietSpeechS) return false;
       int32 score = 0;
       double on = 0;
-      for (const auto& p : phones(d, part(), &score).phones) on += p.end - p.start;
+      for (const auto& p : phones(d, part, &score).phones) on += p.end - p.start;
       const double share = on / std::max(e_s - b_s, kFrame);
       log::debug("gap {:.2f}-{:.2f} s ({} loud frames): speech phones on {:.0f}% of it", b_s, e_s, n_loud, 100 * share);
       return share >= kMinPhonesShare;
     };
     bool speech = false;
-    if (speech_token ? loud_s >= kMinHeardS : quiet_speech()) {
+    if (candidate && (speech_token || quiet_speech())) {
       std::vector<std::string> entries;
-      const Piece heard = decode_words(recognizer(d), part(), entries);
+      const Piece heard = decode_words(recognizer(d), part, entries);
       std::string text;
       for (const auto& w : heard.words) {
         log::debug("gap {:.2f}-{:.2f} s: heard '{}' ({:.2f})", b_s, e_s, w.word, w.confidence);

@@ -129,9 +129,12 @@ int robust_grammar(fsg_model_t* fsg, logmath_t* lmath, const std::vector<ScriptW
   const auto run_lp = [&](int from, int to) {  // words [from, to) skipped at once
     int32 lp = 0;
     std::size_t scripted = 0;
-    for (int j = from; j < to; ++j)
-      if (!words[static_cast<std::size_t>(j)].unscripted) lp += scripted++ == 0 ? skip_lp : skip_more_lp;
-    return scripted <= kMaxSkipRun ? std::optional<int32>(lp) : std::nullopt;
+    for (int j = from; j < to; ++j) {
+      if (words[static_cast<std::size_t>(j)].unscripted) continue;
+      if (++scripted > kMaxSkipRun) return std::optional<int32>();
+      lp += scripted == 1 ? skip_lp : skip_more_lp;
+    }
+    return std::optional<int32>(lp);
   };
   for (int k = 0; k < n; ++k) {
     fsg_model_null_trans_add(fsg, k, k + 1, *run_lp(k, k + 1));
@@ -472,9 +475,10 @@ std::vector<std::size_t> SpeechEngine::Impl::squeezed_out(Decoders& d, const std
     const auto run = with_kept.begin() + (prev ? 1 : 0);
     const bool skipped = anchored && !all_in(run, run + static_cast<std::ptrdiff_t>(b - a));
     const auto without = skipped ? std::nullopt : realign(neighbours, window, without_kept);
+    const bool without_fits = without && all_in(without_kept.begin(), without_kept.end());
     // Without the run the neighbours fit at full resolution and with it nothing does: no room for it.
-    const bool no_room = !with && without && all_in(without_kept.begin(), without_kept.end());
-    const double gain = with && without && all_in(without_kept.begin(), without_kept.end()) ? *without - *with : 0.0;
+    const bool no_room = !with && without_fits;
+    const double gain = with && without_fits ? *without - *with : 0.0;
     const bool drop = skipped || no_room || gain > skip_cost * double(b - a);
     for (std::size_t k = a; k < b; ++k) {
       checked[k] = 1;

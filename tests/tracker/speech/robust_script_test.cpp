@@ -532,6 +532,12 @@ std::string joined(const std::vector<std::string>& w) {
   return s;
 }
 
+// Speech outside the script listed over `w` (within 0.1 s of it).
+bool listed_over(const Alignment& a, const TimedWord& w) {
+  return std::any_of(a.unscripted.begin(), a.unscripted.end(),
+                     [&](const UnscriptedSpeech& x) { return x.start <= w.end + 0.1 && w.start - 0.1 <= x.end; });
+}
+
 TEST(RobustScript, WordsAddedDroppedOrChangedAreReportedAndTheRestAligned) {
   std::vector<Edit> edits;
   {
@@ -599,9 +605,7 @@ TEST(RobustScript, WordsAddedDroppedOrChangedAreReportedAndTheRestAligned) {
     for (const auto& u : e.unscripted) {
       const auto w = std::find_if(ref->words.begin(), ref->words.end(), [&](const TimedWord& x) { return x.word == u; });
       ASSERT_NE(w, ref->words.end());
-      const bool listed = std::any_of(a->unscripted.begin(), a->unscripted.end(), [&](const UnscriptedSpeech& x) {
-        return x.start <= w->end + 0.1 && w->start - 0.1 <= x.end;
-      });
+      const bool listed = listed_over(*a, *w);
       ++spoken;
       if (listed) ++spoken_listed;
       else std::printf("'%s' at %.2f-%.2f s not listed\n", u.c_str(), w->start, w->end);
@@ -661,20 +665,16 @@ TEST(RobustScript, AQuietWordTheScriptLacksIsListed) {
         const double g = t >= w->start && t < w->end ? quieter : 1.0;
         clip.samples[i] = static_cast<float>(g * clip.samples[i] + floor(rng));
       }
-      std::string script;
-      for (const auto& x : normalize_text(text))
-        if (x != word) script += (script.empty() ? "" : " ") + x;
+      std::vector<std::string> script = normalize_text(text);
+      script.erase(std::find(script.begin(), script.end(), word));
       AlignReport rep;
-      auto a = engine().align_transcript(clip, script, &rep);
+      auto a = engine().align_transcript(clip, joined(script), &rep);
       ASSERT_TRUE(a) << a.error().describe();
-      EXPECT_FALSE(rep.script_mismatch) << voice << ": " << script;
+      EXPECT_FALSE(rep.script_mismatch) << voice << ": " << joined(script);
       ++trials;
-      const auto u_at = std::find_if(a->unscripted.begin(), a->unscripted.end(), [&](const UnscriptedSpeech& x) {
-        return x.start <= w->end + 0.1 && w->start - 0.1 <= x.end;
-      });
-      if (u_at != a->unscripted.end()) ++listed;
-      std::printf("%s '%s' at %.2f-%.2f s: %s\n", voice, word, w->start, w->end,
-                  u_at != a->unscripted.end() ? ("listed as '" + u_at->heard + "'").c_str() : "not listed");
+      const bool heard = listed_over(*a, *w);
+      if (heard) ++listed;
+      std::printf("%s '%s' at %.2f-%.2f s: %s\n", voice, word, w->start, w->end, heard ? "listed" : "not listed");
     }
   }
   std::printf("quiet words the script lacks: %zu of %zu listed\n", listed, trials);

@@ -127,8 +127,7 @@ TEST(SpeechDev, EditedScriptsHoldAndReportTheirEdits) {
   if (!fs::exists(kDir / "transcripts.tsv")) GTEST_SKIP() << "no " << kDir << " (shared evaluation data)";
   const auto lines = transcript_lines();
   ASSERT_GE(lines.size(), 20u);
-  std::size_t trials = 0, fell_back = 0, added = 0, added_reported = 0, dropped = 0, dropped_listed = 0, wrongly_missing = 0;
-  std::size_t within = 0, boundaries = 0;
+  reference::EditTally t;
   for (std::size_t i = 0; i < lines.size(); ++i) {
     auto clip = load_audio(kDir / "wav16k" / (lines[i].first + ".wav"));
     ASSERT_TRUE(clip) << clip.error().describe();
@@ -139,41 +138,29 @@ TEST(SpeechDev, EditedScriptsHoldAndReportTheirEdits) {
     if (own_rep.used_recognition || own->words.size() != w.size()) continue;  // nothing to measure an edit against
     const std::string foreign = reference::foreign_word(w, normalize_text(lines[(i + 1) % lines.size()].second));
     for (const reference::ScriptEdit& e : reference::edits_of(w, foreign)) {
-      ++trials;
-      added += e.added >= 0;
-      dropped += e.dropped >= 0;
       AlignReport rep;
       auto a = engine().align_transcript(*clip, reference::joined(e.words), &rep);
       ASSERT_TRUE(a) << a.error().describe();
-      if (rep.used_recognition || a->words.size() != e.words.size()) {  // no edit reported
-        ++fell_back;
-        continue;
-      }
-      const reference::EditOutcome o = reference::score_edit(e, *own, *a);
-      added_reported += e.added >= 0 && o.added_reported;
-      dropped_listed += e.dropped >= 0 && o.dropped_listed;
-      wrongly_missing += o.wrongly_missing.size();
-      within += o.within_20ms;
-      boundaries += o.boundaries;
+      t.add(e, *own, !rep.used_recognition && a->words.size() == e.words.size() ? &*a : nullptr);
     }
   }
   std::printf("speech-dev edits: %zu of %zu fell back; %zu of %zu words put in reported not in the audio, %zu of %zu "
               "spoken words taken out listed; %zu other words reported not in the audio; %.1f%% of %zu boundaries "
               "within 20 ms of the unedited alignment\n",
-              fell_back, trials, added_reported, added, dropped_listed, dropped, wrongly_missing,
-              boundaries ? 100.0 * double(within) / double(boundaries) : 0.0, boundaries);
-  ASSERT_GE(trials, 60u);
+              t.fell_back, t.trials, t.added_reported, t.added, t.dropped_listed, t.dropped, t.wrongly_missing,
+              100 * t.boundary_share(), t.boundaries);
+  ASSERT_GE(t.trials, 60u);
   // The goals are no fallback, every edit reported and 85% of the boundaries within 20 ms.
   // Measured: 6 of 81 fall back, 35 of the 54 words put in are reported (24 of 27 added, 11 of 27
   // changed) and 23 of the 54 spoken words taken out are listed (12 of 27 dropped, 11 of 27
   // changed; 21 before quiet silences were checked: most of the rest are put on a silence over
   // quiet speech that recognition cannot name, or on their neighbours), 13 other words are
   // reported not in the audio, 91.1% of 1542 boundaries. The bounds hold those figures.
-  EXPECT_LE(fell_back, 6u);
-  EXPECT_GE(added_reported, 35u);
-  EXPECT_GE(dropped_listed, 23u);
-  EXPECT_LE(wrongly_missing, 13u);
-  EXPECT_GE(double(within), 0.85 * double(boundaries));
+  EXPECT_LE(t.fell_back, 6u);
+  EXPECT_GE(t.added_reported, 35u);
+  EXPECT_GE(t.dropped_listed, 23u);
+  EXPECT_LE(t.wrongly_missing, 13u);
+  EXPECT_GE(t.boundary_share(), 0.85);
 }
 
 TEST(SpeechDev, RecognitionBeatsStockPocketsphinx) {

@@ -141,47 +141,33 @@ int main(int argc, char** argv) {
               fallbacks, files.size(), w20, wt, wt ? 100.0 * w20 / wt : 0.0, w50, wt ? 100.0 * w50 / wt : 0.0,
               audio > 0 ? cpu / audio : 0.0, audio);
   if (edits) {
-    struct Tally {
-      std::size_t trials = 0, fell_back = 0, added_reported = 0, dropped_listed = 0, wrongly_missing = 0;
-      std::size_t b20 = 0, bt = 0;
-    };
-    std::map<std::string, Tally> tally;
+    std::map<std::string, reference::EditTally> tally;
     for (std::size_t i = 0; i < files.size(); ++i) {
       if (!own[i]) continue;  // its own script fell back: nothing to measure an edit against
       const std::vector<std::string> w = normalize_text(files[i].second);
       if (w.size() != own[i]->words.size()) continue;
       const std::string foreign = reference::foreign_word(w, normalize_text(files[(i + 1) % files.size()].second));
       for (const reference::ScriptEdit& e : reference::edits_of(w, foreign)) {
-        Tally& t = tally[e.kind];
-        ++t.trials;
         AlignReport rep;
-        auto a = engine->align_transcript(clips[i], reference::joined(e.words), &rep);
-        if (!a || rep.used_recognition || a->words.size() != e.words.size()) {
-          ++t.fell_back;
-          std::printf("%s: %s '%s' fell back\n", files[i].first.c_str(), e.kind, reference::joined(e.words).c_str());
-          continue;
-        }
-        const reference::EditOutcome o = reference::score_edit(e, *own[i], *a);
-        t.added_reported += e.added >= 0 && o.added_reported;
-        t.dropped_listed += e.dropped >= 0 && o.dropped_listed;
-        t.wrongly_missing += o.wrongly_missing.size();
-        t.b20 += o.within_20ms;
-        t.bt += o.boundaries;
-        if (!o.added_reported || !o.dropped_listed || !o.wrongly_missing.empty())
-          std::printf("%s: %s '%s':%s%s%s\n", files[i].first.c_str(), e.kind, reference::joined(e.words).c_str(),
-                      o.added_reported ? "" : " the added word aligned;", o.dropped_listed ? "" : " the dropped word not listed;",
-                      o.wrongly_missing.empty() ? "" : (" reported not in the audio: " + reference::joined(o.wrongly_missing)).c_str());
+        const std::string script = reference::joined(e.words);
+        auto a = engine->align_transcript(clips[i], script, &rep);
+        const bool held = a && !rep.used_recognition && a->words.size() == e.words.size();
+        const auto o = tally[e.kind].add(e, *own[i], held ? &*a : nullptr);
+        if (!o)
+          std::printf("%s: %s '%s' fell back\n", files[i].first.c_str(), e.kind, script.c_str());
+        else if (!o->added_reported || !o->dropped_listed || !o->wrongly_missing.empty())
+          std::printf("%s: %s '%s':%s%s%s\n", files[i].first.c_str(), e.kind, script.c_str(),
+                      o->added_reported ? "" : " the added word aligned;", o->dropped_listed ? "" : " the dropped word not listed;",
+                      o->wrongly_missing.empty() ? "" : (" reported not in the audio: " + reference::joined(o->wrongly_missing)).c_str());
       }
     }
-    for (const auto& [kind, t] : tally) {
-      const bool adds = kind != "dropped", drops = kind != "added";
+    for (const auto& [kind, t] : tally)
       std::printf("edits, a word %s: %zu scripts, %zu fell back;%s%s %zu other words reported not in the audio; "
                   "%zu/%zu (%.1f%%) boundaries of the words left alone within 20 ms of the unedited alignment\n",
                   kind.c_str(), t.trials, t.fell_back,
-                  adds ? fmt::format(" {} of the words put in reported not in the audio;", t.added_reported).c_str() : "",
-                  drops ? fmt::format(" {} of the spoken words taken out listed as outside the script;", t.dropped_listed).c_str() : "",
-                  t.wrongly_missing, t.b20, t.bt, t.bt ? 100.0 * double(t.b20) / double(t.bt) : 0.0);
-    }
+                  t.added ? fmt::format(" {} of {} words put in reported not in the audio;", t.added_reported, t.added).c_str() : "",
+                  t.dropped ? fmt::format(" {} of {} spoken words taken out listed as outside the script;", t.dropped_listed, t.dropped).c_str() : "",
+                  t.wrongly_missing, t.within_20ms, t.boundaries, 100.0 * t.boundary_share());
   }
   if (wrong_step == 0) return 0;
   std::size_t caught = 0, parted = 0, trials = 0;

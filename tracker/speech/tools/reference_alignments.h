@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <utility>
@@ -198,6 +199,12 @@ struct EditOutcome {
   std::size_t within_20ms = 0, boundaries = 0;  // the other words' starts and ends against the own alignment
 };
 
+// Speech outside the script listed over `w` (within 0.1 s of it).
+inline bool listed_over(const Alignment& a, const TimedWord& w) {
+  return std::any_of(a.unscripted.begin(), a.unscripted.end(),
+                     [&](const UnscriptedSpeech& x) { return x.start <= w.end + 0.1 && w.start - 0.1 <= x.end; });
+}
+
 inline EditOutcome score_edit(const ScriptEdit& e, const Alignment& own, const Alignment& edited) {
   EditOutcome o;
   for (std::size_t k = 0; k < e.words.size() && k < edited.words.size(); ++k) {
@@ -213,13 +220,33 @@ inline EditOutcome score_edit(const ScriptEdit& e, const Alignment& own, const A
     o.boundaries += 2;
   }
   if (e.added >= 0) o.added_reported = !edited.words[static_cast<std::size_t>(e.added)].in_audio;
-  if (e.dropped >= 0) {
-    const TimedWord& u = own.words[static_cast<std::size_t>(e.dropped)];
-    o.dropped_listed = std::any_of(edited.unscripted.begin(), edited.unscripted.end(), [&](const UnscriptedSpeech& x) {
-      return x.start <= u.end + 0.1 && u.start - 0.1 <= x.end;
-    });
-  }
+  if (e.dropped >= 0) o.dropped_listed = listed_over(edited, own.words[static_cast<std::size_t>(e.dropped)]);
   return o;
 }
+
+// Edits counted together; an edit whose script fell back to recognition reports none of it.
+struct EditTally {
+  std::size_t trials = 0, fell_back = 0, added = 0, added_reported = 0, dropped = 0, dropped_listed = 0;
+  std::size_t wrongly_missing = 0, within_20ms = 0, boundaries = 0;
+
+  // `edited`: the edited script's alignment, null where it fell back. Returns what it reports.
+  std::optional<EditOutcome> add(const ScriptEdit& e, const Alignment& own, const Alignment* edited) {
+    ++trials;
+    added += e.added >= 0;
+    dropped += e.dropped >= 0;
+    if (!edited) {
+      ++fell_back;
+      return std::nullopt;
+    }
+    const EditOutcome o = score_edit(e, own, *edited);
+    added_reported += e.added >= 0 && o.added_reported;
+    dropped_listed += e.dropped >= 0 && o.dropped_listed;
+    wrongly_missing += o.wrongly_missing.size();
+    within_20ms += o.within_20ms;
+    boundaries += o.boundaries;
+    return o;
+  }
+  double boundary_share() const { return boundaries ? double(within_20ms) / double(boundaries) : 0.0; }
+};
 
 }  // namespace persona::reference
