@@ -4,6 +4,7 @@
 #include <mutex>
 
 #include <fmt/format.h>
+#include <spdlog/spdlog.h>
 #include <spdlog/sinks/base_sink.h>
 #include <spdlog/sinks/dist_sink.h>
 #include <spdlog/sinks/stdout_color_sinks.h>
@@ -72,9 +73,13 @@ Logger& instance() {
 
 }  // namespace
 
-spdlog::logger& logger() { return instance().logger; }
+void set_log_level(LogLevel level) { instance().logger.set_level(to_spdlog(level)); }
 
-void set_log_level(LogLevel level) { logger().set_level(to_spdlog(level)); }
+bool log_enabled(LogLevel level) { return level != LogLevel::off && instance().logger.should_log(to_spdlog(level)); }
+
+void log_message(LogLevel level, std::string_view message) {
+  instance().logger.log(to_spdlog(level), "{}", message);
+}
 
 void set_log_sink(std::function<void(LogLevel, std::string_view)> sink) {
   if (sink) {

@@ -15,7 +15,7 @@ namespace {
 
 void ps_log(void*, err_lvl_t, const char* fmt, ...) {
   // PocketSphinx's chatter goes to debug; persona reports failures itself.
-  if (!logger().should_log(spdlog::level::trace)) return;
+  if (!log_enabled(LogLevel::trace)) return;
   char buf[512];
   va_list ap;
   va_start(ap, fmt);
