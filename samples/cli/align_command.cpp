@@ -17,15 +17,18 @@ namespace {
 struct AlignOptions {
   std::string audio, text, text_file, mode, out, model_dir, speaker;
   unsigned threads = 0;
+  // --text was given: `--text ""` (a dialogue table's empty line) is a script with no words, an
+  // error, not a request for recognition.
+  bool text_given = false;
 };
 
 int run_align(const AlignOptions& o) {
-  if (!o.text.empty() && !o.text_file.empty()) {
+  if (o.text_given && !o.text_file.empty()) {
     log::error("give either --text or --text-file, not both");
     return kUsage;
   }
   std::string text = o.text;
-  bool have_text = !o.text.empty();
+  bool have_text = o.text_given;
   if (!o.text_file.empty()) {
     std::ifstream in(o.text_file);
     if (!in) {
@@ -120,7 +123,7 @@ PERSONA_COMMAND(
     [](CLI::App& sub) -> std::function<int()> {
       auto o = std::make_shared<AlignOptions>();
       sub.add_option("--audio", o->audio, "speech audio: WAV, FLAC, Ogg (any rate, channels)")->required();
-      sub.add_option("--text", o->text, "the script spoken in the audio");
+      auto* text = sub.add_option("--text", o->text, "the script spoken in the audio");
       sub.add_option("--text-file", o->text_file, "a file holding the script (UTF-8)");
       sub.add_option("--mode", o->mode, "recognize, transcript or phones (default: transcript with a script, else recognize)")
           ->check(CLI::IsMember({"recognize", "transcript", "phones"}));
@@ -128,7 +131,10 @@ PERSONA_COMMAND(
       sub.add_option("--threads", o->threads, "decoding threads (0: one per core)")->capture_default_str();
       sub.add_option("--model-dir", o->model_dir, "PocketSphinx en-us model folder (default: the packaged one)");
       sub.add_option("--speaker", o->speaker, "speaker profile from `persona speaker` (adapts recognition)");
-      return [o] { return run_align(*o); };
+      return [o, text] {
+        o->text_given = text->count() > 0;
+        return run_align(*o);
+      };
     });
 
 }  // namespace persona::cli

@@ -18,8 +18,9 @@ Result<Alignment> align_speech(const SpeechRequest& o, const AudioClip& clip, co
     ss << in.rdbuf();
     text = ss.str();
   }
-  std::string mode = o.mode.empty() ? (text.empty() ? "recognize" : "transcript") : o.mode;
-  if (mode == "transcript" && text.empty())
+  const bool have_script = o.script_given || !o.text_file.empty() || !text.empty();
+  std::string mode = o.mode.empty() ? (have_script ? "transcript" : "recognize") : o.mode;
+  if (mode == "transcript" && !have_script)
     return Error{ErrorCode::invalid_argument, "--mode transcript needs --text or --text-file", command};
   auto engine = SpeechEngine::create();
   if (!engine) return engine.error();

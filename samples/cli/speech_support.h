@@ -14,6 +14,9 @@ struct SpeechRequest {
   std::string text_file;  // ... read from a file
   std::string mode;       // transcript (default with a script), recognize (default without), phones
   std::string speaker;    // speaker profile, or empty
+  // --text or --text-file was given: an empty script then is an error (a dialogue table's empty
+  // line), not a request for recognition.
+  bool script_given = false;
 };
 
 // Aligns the script to loaded audio (falling back to recognition when they do not match, with a warning

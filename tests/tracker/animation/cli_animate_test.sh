@@ -1,7 +1,7 @@
 #!/bin/sh
 # persona animate on flite speech: the voice's energy is on by default and --no-voice-energy turns it
 # off (their jawOpen curves differ, both in [0, 1]); --closure-weight takes effect and is range-checked;
-# --no-voice-energy needs audio. Usage: cli_animate_test.sh PERSONA_BINARY WORK_DIR
+# --no-voice-energy needs audio; an empty script is an error. Usage: cli_animate_test.sh PERSONA_BINARY WORK_DIR
 set -u
 persona=$1
 dir=$2
@@ -34,4 +34,11 @@ test $? -eq 2 || fail "--closure-weight 0.5: exit code"
 "$persona" animate --alignment "$dir/a.json" --no-voice-energy --out "$dir/bad.csv" 2> /dev/null
 test $? -eq 2 || fail "--no-voice-energy without --audio: exit code"
 test ! -e "$dir/bad.csv" || fail "output written despite the usage error"
+# An empty script (a dialogue table's empty line) is an error, exit code 1, not recognition.
+"$persona" align --audio "$dir/line.wav" --text "" --out "$dir/empty.json" 2> /dev/null
+test $? -eq 1 || fail "align --text '': exit code"
+: > "$dir/empty.txt"
+"$persona" animate --audio "$dir/line.wav" --text-file "$dir/empty.txt" --out "$dir/empty.csv" 2> /dev/null
+test $? -eq 1 || fail "animate with an empty --text-file: exit code"
+test ! -e "$dir/empty.json" && test ! -e "$dir/empty.csv" || fail "output written for an empty script"
 echo "cli animate: ok"
