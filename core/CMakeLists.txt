@@ -8,5 +8,6 @@ add_library(persona_core
   src/error.cpp)
 add_library(persona::core ALIAS persona_core)
 target_include_directories(persona_core PUBLIC include)
-target_link_libraries(persona_core PUBLIC spdlog::spdlog)
+# The log header formats with fmt; spdlog stays inside log.cpp.
+target_link_libraries(persona_core PUBLIC fmt::fmt PRIVATE spdlog::spdlog)
 persona_target_defaults(persona_core)
