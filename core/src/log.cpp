@@ -78,7 +78,7 @@ void set_log_level(LogLevel level) { instance().logger.set_level(to_spdlog(level
 bool log_enabled(LogLevel level) { return level != LogLevel::off && instance().logger.should_log(to_spdlog(level)); }
 
 void log_message(LogLevel level, std::string_view message) {
-  instance().logger.log(to_spdlog(level), "{}", message);
+  instance().logger.log(to_spdlog(level), spdlog::string_view_t(message.data(), message.size()));
 }
 
 void set_log_sink(std::function<void(LogLevel, std::string_view)> sink) {

@@ -1,11 +1,11 @@
 // persona align: timed words and phones from speech, as JSON.
 #include <chrono>
 #include <fstream>
-#include <sstream>
 
 #include <nlohmann/json.hpp>
 
 #include "command.h"
+#include "speech_support.h"
 #include "persona/tracker/animation_io.h"
 #include "persona/core/log.h"
 #include "persona/tracker/audio.h"
@@ -27,19 +27,12 @@ int run_align(const AlignOptions& o) {
     log::error("give either --text or --text-file, not both");
     return kUsage;
   }
-  std::string text = o.text;
-  bool have_text = o.text_given;
-  if (!o.text_file.empty()) {
-    std::ifstream in(o.text_file);
-    if (!in) {
-      log::error("{}: cannot open the script file", o.text_file);
-      return kMissingFile;
-    }
-    std::stringstream ss;
-    ss << in.rdbuf();
-    text = ss.str();
-    have_text = true;
+  auto script = read_script(o.text, o.text_given, o.text_file);
+  if (!script) {
+    log::error("{}", script.error().describe());
+    return exit_code_for(script.error());
   }
+  const bool have_text = script->has_value();
   std::string mode = o.mode.empty() ? (have_text ? "transcript" : "recognize") : o.mode;
   if (mode == "transcript" && !have_text) {
     log::error("--mode transcript needs --text or --text-file");
@@ -81,7 +74,7 @@ int run_align(const AlignOptions& o) {
   const auto t1 = std::chrono::steady_clock::now();
   Result<Alignment> result = Error{ErrorCode::internal, "no mode", {}};
   AlignReport report;
-  if (mode == "transcript") result = engine->align_transcript(*clip, text, &report);
+  if (mode == "transcript") result = engine->align_transcript(*clip, **script, &report);
   else if (mode == "recognize") result = engine->recognize(*clip);
   else result = engine->decode_phones(*clip);
   if (!result) {

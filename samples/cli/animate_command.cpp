@@ -28,7 +28,7 @@ struct AnimateOptions {
   std::string mode;
   std::string alignment;
   std::string speaker;
-  bool script_given = false;  // --text (even empty) or --text-file
+  bool text_given = false;  // --text was given, even empty
   std::string out;
   std::string format;  // empty: by --out's extension
   std::string avatar;  // for --format gltf; empty: the reference head
@@ -57,7 +57,7 @@ int run_animate(const AnimateOptions& o) {
     if (!loaded) return fail_with(loaded.error());
     clip = std::move(*loaded);
   }
-  auto alignment = clip ? align_speech(SpeechRequest{o.audio, o.text, o.text_file, o.mode, o.speaker, o.script_given}, *clip, "animate")
+  auto alignment = clip ? align_speech(SpeechRequest{o.audio, o.text, o.text_file, o.mode, o.speaker, o.text_given}, *clip, "animate")
                         : animation::read_alignment_json(o.alignment);
   if (!alignment) return fail_with(alignment.error());
   animation::AnimationConfig cfg;
@@ -111,8 +111,8 @@ PERSONA_COMMAND(
                    "every phone of a kind opens the same, however loud or high it is said (default: the voice's "
                    "loudness and pitch scale each syllable's jaw and lips)")
           ->needs(audio);
-      return [o, text, text_file] {
-        o->script_given = text->count() + text_file->count() > 0;
+      return [o, text] {
+        o->text_given = text->count() > 0;
         return run_animate(*o);
       };
     });

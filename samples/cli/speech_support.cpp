@@ -9,18 +9,20 @@
 
 namespace persona::cli {
 
+Result<std::optional<std::string>> read_script(const std::string& text, bool text_given, const std::string& text_file) {
+  if (text_file.empty()) return text_given || !text.empty() ? std::optional<std::string>(text) : std::nullopt;
+  std::ifstream in(text_file, std::ios::binary);
+  if (!in) return Error{ErrorCode::not_found, "cannot open the script file", text_file};
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return std::optional<std::string>(ss.str());
+}
+
 Result<Alignment> align_speech(const SpeechRequest& o, const AudioClip& clip, const std::string& command) {
-  std::string text = o.text;
-  if (!o.text_file.empty()) {
-    std::ifstream in(o.text_file, std::ios::binary);
-    if (!in) return Error{ErrorCode::not_found, "cannot open the text file", o.text_file};
-    std::ostringstream ss;
-    ss << in.rdbuf();
-    text = ss.str();
-  }
-  const bool have_script = o.script_given || !o.text_file.empty() || !text.empty();
-  std::string mode = o.mode.empty() ? (have_script ? "transcript" : "recognize") : o.mode;
-  if (mode == "transcript" && !have_script)
+  auto script = read_script(o.text, o.text_given, o.text_file);
+  if (!script) return script.error();
+  std::string mode = o.mode.empty() ? (*script ? "transcript" : "recognize") : o.mode;
+  if (mode == "transcript" && !*script)
     return Error{ErrorCode::invalid_argument, "--mode transcript needs --text or --text-file", command};
   auto engine = SpeechEngine::create();
   if (!engine) return engine.error();
@@ -31,7 +33,7 @@ Result<Alignment> align_speech(const SpeechRequest& o, const AudioClip& clip, co
   }
   if (mode == "transcript") {
     AlignReport report;
-    auto a = engine->align_transcript(clip, text, &report);
+    auto a = engine->align_transcript(clip, **script, &report);
     if (a && report.used_recognition) log::warn("{}: the script does not match the audio; used recognition", command);
     return a;
   }

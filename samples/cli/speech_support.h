@@ -1,5 +1,6 @@
 #pragma once
-// Shared by `persona animate` and `persona track`: the timed phones of speech audio.
+// Shared by `persona align`, `animate` and `track`: the script given, and the timed phones of speech audio.
+#include <optional>
 #include <string>
 
 #include "persona/core/error.h"
@@ -14,10 +15,13 @@ struct SpeechRequest {
   std::string text_file;  // ... read from a file
   std::string mode;       // transcript (default with a script), recognize (default without), phones
   std::string speaker;    // speaker profile, or empty
-  // --text or --text-file was given: an empty script then is an error (a dialogue table's empty
-  // line), not a request for recognition.
-  bool script_given = false;
+  bool text_given = false;  // --text was given, even empty
 };
+
+// The script given with --text (`text_given`) or --text-file; nullopt where neither was. An empty
+// one (a dialogue table's empty line) is a script all the same, which alignment refuses, not a
+// request for recognition.
+Result<std::optional<std::string>> read_script(const std::string& text, bool text_given, const std::string& text_file);
 
 // Aligns the script to loaded audio (falling back to recognition when they do not match, with a warning
 // from `command`), or recognises. request.audio is not read: the clip may be a video's own audio track.

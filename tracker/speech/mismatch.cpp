@@ -136,9 +136,8 @@ void SpeechEngine::Impl::find_unscripted(Decoders& d, const std::vector<int16_t>
       part.assign(pcm.begin() + static_cast<std::ptrdiff_t>(s0), pcm.begin() + static_cast<std::ptrdiff_t>(s1));
     }
     const auto quiet_speech = [&] {
-      int32 score = 0;
       double on = 0;
-      for (const auto& p : phones(d, part, &score).phones) on += p.end - p.start;
+      for (const auto& p : phones(d, part, nullptr).phones) on += p.end - p.start;
       const double share = on / std::max(e_s - b_s, kFrame);
       log::debug("gap {:.2f}-{:.2f} s ({} loud frames): speech phones on {:.0f}% of it", b_s, e_s, n_loud, 100 * share);
       return share >= kMinPhonesShare;

@@ -17,6 +17,7 @@
 #include "persona/tracker/speech.h"
 #include "persona/tracker/streaming.h"
 #include "persona/tracker/synth.h"
+#include "script_edits.h"
 
 namespace persona {
 namespace {
@@ -526,17 +527,8 @@ struct Edit {
 
 std::vector<std::string> words_of(const Line& l) { return normalize_text(script_of(l)); }
 
-std::string joined(const std::vector<std::string>& w) {
-  std::string s;
-  for (const auto& x : w) s += (s.empty() ? "" : " ") + x;
-  return s;
-}
-
-// Speech outside the script listed over `w` (within 0.1 s of it).
-bool listed_over(const Alignment& a, const TimedWord& w) {
-  return std::any_of(a.unscripted.begin(), a.unscripted.end(),
-                     [&](const UnscriptedSpeech& x) { return x.start <= w.end + 0.1 && w.start - 0.1 <= x.end; });
-}
+using reference::joined;
+using reference::listed_over;
 
 TEST(RobustScript, WordsAddedDroppedOrChangedAreReportedAndTheRestAligned) {
   std::vector<Edit> edits;

@@ -18,6 +18,7 @@
 #include "persona/tracker/phone_scoring.h"
 #include "persona/tracker/speech.h"
 #include "reference_alignments.h"
+#include "script_edits.h"
 #include "stock_pocketsphinx.h"
 
 namespace persona {

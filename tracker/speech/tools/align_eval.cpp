@@ -25,6 +25,7 @@
 #include "persona/tracker/audio.h"
 #include "persona/tracker/speech.h"
 #include "reference_alignments.h"
+#include "script_edits.h"
 
 using namespace persona;
 namespace fs = std::filesystem;
