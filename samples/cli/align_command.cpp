@@ -93,7 +93,7 @@ int run_align(const AlignOptions& o) {
     j["report"] = {{"route", report.route}, {"script_mismatch", report.script_mismatch},
                    {"used_recognition", report.used_recognition}, {"lts_words", report.lts_words},
                    {"score_gap_per_frame", report.score_gap_per_frame}, {"unaligned_speech", report.unaligned_speech},
-                   {"words_found", report.words_found},
+                   {"words_found", report.words_found}, {"adapted_to_line", report.adapted_to_line},
                    {"warnings", report.warnings}};
   }
   std::ofstream out(o.out);

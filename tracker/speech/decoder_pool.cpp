@@ -118,6 +118,7 @@ std::unique_ptr<Decoders> SpeechEngine::Impl::take() {
 }
 
 void SpeechEngine::Impl::give(std::unique_ptr<Decoders> d) {
+  if (d->line_adapted) return;  // a line's transform could not be taken off (adapted_to_line): not lent again
   std::lock_guard lock(mutex);
   idle.push_back(std::move(d));
 }

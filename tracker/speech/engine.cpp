@@ -171,6 +171,7 @@ Result<Alignment> SpeechEngine::align_transcript(const AudioClip& clip, std::str
     rep.reference_scored = tr.referenced;
     rep.unaligned_speech = tr.unaligned;
     rep.words_found = tr.found;
+    rep.adapted_to_line = tr.adapted;
     rep.route = tr.route;
     if (!impl_->fits(tr)) {
       rep.script_mismatch = true;
@@ -197,6 +198,9 @@ Result<Alignment> SpeechEngine::align_transcript(const AudioClip& clip, std::str
     }
     Alignment a = impl_->merge(clip, utts, pieces);
     a.script_matched = true;
+    if (tr.adapted)
+      log::info("the script fits only with the acoustic model adapted to this line's voice ({:.1f}/frame below free "
+                "phone decoding adapted so)", tr.gap);
     for (const auto& w : a.words)
       if (!w.in_audio) log::info("script word '{}' not found in the audio (near {:.2f} s)", w.word, w.start);
     for (const auto& u : a.unscripted)

@@ -173,6 +173,9 @@ struct Decoders {
   speech::detail::PsPtr recognizer;  // trigram LM (made on first use)
   bool internal_ok = false;
   std::string speaker;  // the speaker transform these decoders hold ("": none)
+  // The aligner and the word grammar hold a transform adapted to the line being aligned
+  // (adapted_to_line); decoders given back so are dropped, not lent again.
+  bool line_adapted = false;
 };
 
 struct SpeechEngine::Impl {
@@ -239,6 +242,7 @@ struct SpeechEngine::Impl {
     std::vector<ScriptWord> words;  // the words as aligned: each with the entry the grammar chose
     std::vector<std::pair<double, double>> non_speech;  // stretches between words taken for non-speech (seconds)
     std::size_t retakes = 0;  // retakes the path took (second round)
+    bool adapted = false;     // aligned with the model adapted to the line's own voice (adapted_to_line)
     // Recognition over the whole line, where the second round ran it (with_heard_words): the
     // words of the fallback when the script does not fit, so that recognition runs once.
     struct Heard {
@@ -294,8 +298,12 @@ struct SpeechEngine::Impl {
   Alignment silence(const AudioClip& clip) const;
   std::vector<Utterance> pieces_of(const AudioClip& clip) const;
 
-  // speaker_adaptation.cpp: speaker profiles, learned and applied to the recogniser.
+  // speaker_adaptation.cpp: speaker profiles, learned and applied to the recogniser; a line the
+  // model scores badly throughout aligned again with the model adapted to it.
   void sync_speaker(Decoders& d);
+  std::optional<TranscriptResult> adapted_to_line(Decoders& d, const std::vector<ScriptWord>& script,
+                                                  const std::vector<int16_t>& pcm, std::vector<int>& frame_codebook);
+  const speech::GaussianCodebooks* ptm_codebooks();
   static std::vector<float> features(ps_decoder_t* ps, const std::vector<int16_t>& pcm, std::size_t dims, int& n_frames);
   bool set_transform(ps_decoder_t* ps, const std::string& text);
   const speech::GaussianCodebooks* codebooks();

@@ -155,6 +155,7 @@ bool SpeechEngine::Impl::align_long(const AudioClip& clip, const std::vector<std
     all_frames += frames_i;
     found += results[i].found * double(cut_word[i + 1] - cut_word[i]);
     tr.referenced = tr.referenced || results[i].referenced;
+    tr.adapted = tr.adapted || results[i].adapted;
   }
   tr.gap = all_frames > 0 ? gap / all_frames : 0.0;
   tr.unaligned = all_frames > 0 ? unaligned / all_frames : 0.0;

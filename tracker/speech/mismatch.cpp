@@ -346,7 +346,8 @@ std::optional<SpeechEngine::Impl::TranscriptResult> SpeechEngine::Impl::second_r
     script = std::move(*heard);
   }
   for (auto& w : script) w.retakes = !w.unscripted;
-  TranscriptResult r = transcript(d, script, pcm, true, frame_codebook, &first);
+  std::vector<int> codebook;  // the caller's only if this round stands
+  TranscriptResult r = transcript(d, script, pcm, true, frame_codebook ? &codebook : nullptr, &first);
   // Its grammar holds the first round's, so a worse score means the beam lost the better path in
   // the larger grammar (seen on clean 8 kHz speech with retakes in the first round); and it must
   // not leave more of the speech unexplained (mfa_internalsil: 0.1/frame better, 26% -> 34%).
@@ -375,6 +376,7 @@ std::optional<SpeechEngine::Impl::TranscriptResult> SpeechEngine::Impl::second_r
   r.piece.words = std::move(script_words);
   r.piece.unscripted = join_runs(d, pcm, std::move(r.piece.unscripted), std::move(outside));
   r.words = words;
+  if (frame_codebook) *frame_codebook = std::move(codebook);
   return r;
 }
 

@@ -19,6 +19,11 @@ namespace {
 // Speaker learning: frames of pseudo-data at "no change" that shrink a transform learned from
 // little speech (a line is ~300 frames).
 constexpr double kSpeakerPriorFrames = 200.0;
+// Adapting to one line (adapted_to_line): less shrinking, since the line is all there is. On
+// speech-dev's creaky line (664 frames), 200 moved the gap to free phone decoding from 16.6 to
+// 15.2/frame in one pass and 14.3 in two (15.2 again in three); 50 to 13.7 in one (13.3 in two),
+// 20 to 13.0.
+constexpr double kLinePriorFrames = 50.0;
 
 }  // namespace
 
@@ -97,6 +102,59 @@ bool SpeechEngine::Impl::set_transform(ps_decoder_t* ps, const std::string& text
   return m && ps_update_mllr(ps, m) != nullptr;  // the decoder owns m now
 }
 
+// A line of a voice the model scores badly throughout (speech-dev's creaky "montreal forced
+// aligner": 16.6/frame below free phone decoding, over the 15 the mismatch test allows; the model's
+// Gaussians are far from this voice, not the script from the audio) is aligned again with the
+// aligner and the word grammar adapted to it: one MLLR pass from its own state alignment
+// (`frame_codebook`, replaced by the adapted alignment's where it stands), as a speaker profile
+// learns from a speaker's lines. Adaptation fits whatever script it is given, another line's too,
+// so the adapted alignment stands only where it fits with every word of the script found: a script
+// whose words the adapted model still skips is not made to fit by it (without that rule, 2 of
+// speech-dev's 112 wrong-script trials fitted adapted, with 67% and 83% of their words found). The
+// transform is taken off before returning.
+std::optional<SpeechEngine::Impl::TranscriptResult> SpeechEngine::Impl::adapted_to_line(
+    Decoders& d, const std::vector<ScriptWord>& script, const std::vector<int16_t>& pcm,
+    std::vector<int>& frame_codebook) {
+  const speech::GaussianCodebooks* g = ptm_codebooks();
+  if (!g || d.line_adapted || script.empty()) return std::nullopt;
+  const auto dims = static_cast<std::size_t>(g->dims);
+  int n_frames = 0;
+  const std::vector<float> feat = features(d.aligner.get(), pcm, dims, n_frames);
+  speech::MllrEstimator est(*g);
+  const std::size_t n = std::min(frame_codebook.size(), static_cast<std::size_t>(std::max(0, n_frames)));
+  for (std::size_t f = 0; f < n; ++f)
+    if (frame_codebook[f] >= 0) est.add_frame(&feat[f * dims], frame_codebook[f]);
+  if (est.frames() == 0) return std::nullopt;
+  const std::string transform = est.solve(kLinePriorFrames, true);
+  ps_decoder_t* const adapted[] = {d.aligner.get(), d.grammar.get()};
+  // Marked before the transform goes on: decoders left with it (a throw below, or a transform that
+  // cannot be taken off) are dropped when given back (give).
+  d.line_adapted = true;
+  for (ps_decoder_t* ps : adapted)
+    if (ps && !set_transform(ps, transform)) fail(ErrorCode::internal, "cannot adapt the aligner to the line");
+  std::vector<int> codebook;
+  TranscriptResult r = transcript(d, script, pcm, true, &codebook, nullptr, false);
+  const std::string identity = speech::MllrEstimator::identity(*g);
+  for (ps_decoder_t* ps : adapted)
+    if (ps && !set_transform(ps, identity)) fail(ErrorCode::internal, "cannot take the line's adaptation off the aligner");
+  d.line_adapted = false;
+  const bool stands = fits(r) && r.found >= 1.0;
+  log::debug("adapted to the line ({:.0f} frames): {}fits, {:.1f}/frame below free phone decoding, {:.0f}% unaligned, "
+             "{:.0f}% of the words found{}", est.frames(), fits(r) ? "" : "not ", r.gap, 100 * r.unaligned,
+             100 * r.found, stands ? "" : "; not taken");
+  if (!stands) return std::nullopt;
+  r.adapted = true;
+  frame_codebook = std::move(codebook);
+  return r;
+}
+
+const speech::GaussianCodebooks* SpeechEngine::Impl::ptm_codebooks() {
+  const speech::GaussianCodebooks* g = codebooks();
+  // A PTM model has one codebook per base phone (42 here); a semi-continuous one has one, a
+  // continuous one one per senone (thousands): base phones do not name their Gaussians there.
+  return g && g->n_codebooks >= 2 && g->n_codebooks <= 255 ? g : nullptr;
+}
+
 const speech::GaussianCodebooks* SpeechEngine::Impl::codebooks() {
   std::call_once(codebooks_once, [&] {
     auto g = speech::GaussianCodebooks::load(dir / "en-us" / "means", dir / "en-us" / "variances", 1e-4f);
@@ -108,10 +166,8 @@ const speech::GaussianCodebooks* SpeechEngine::Impl::codebooks() {
 
 SpeakerProfile SpeechEngine::Impl::learn_speaker(const std::vector<AudioClip>& clips,
                                                  const std::vector<std::string>& scripts) {
-  const speech::GaussianCodebooks* g = codebooks();
-  // A PTM model has one codebook per base phone (42 here); a semi-continuous one has one, a
-  // continuous one one per senone (thousands): base phones do not name their Gaussians there.
-  if (!g || g->n_codebooks < 2 || g->n_codebooks > 255)
+  const speech::GaussianCodebooks* g = ptm_codebooks();
+  if (!g)
     fail(ErrorCode::unsupported, "speaker learning needs a phonetically tied (PTM) acoustic model", (dir / "en-us").string());
   // One estimator per thread, summed at the end.
   std::vector<speech::MllrEstimator> est;

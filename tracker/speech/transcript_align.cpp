@@ -38,6 +38,10 @@ constexpr double kSkipP = 1e-20;
 constexpr double kSkipMoreP = 1e-1;  // each further word of a run skipped at once
 constexpr std::size_t kMaxSkipRun = 3;  // words
 constexpr double kRetakeP = 1e-30;
+// Past this gap below free phone decoding (per frame) a script is another line's (flite:
+// 17.7-36.6), not an edit of this one (one word changed: up to 16.3; "steady" dropped: 19) nor a
+// voice the model scores badly (speech-dev's creaky line: 16.6): no second round, no adaptation.
+constexpr double kOtherLineGap = 25.0;
 // The plain word grammar's beams where the default ones (1e-48) lose every path.
 constexpr double kWideBeam = 1e-80;
 
@@ -740,6 +744,9 @@ SpeechEngine::Impl::TranscriptResult SpeechEngine::Impl::transcript(Decoders& d,
   std::vector<char> checked;  // words squeezed_out has looked at
   bool unvouched = false;  // a last resort's path: its score alone does not vouch for it (below)
   const std::vector<ScriptWord> script = robust && !first ? words : std::vector<ScriptWord>{};  // as given
+  // The frames' codebooks, which adapted_to_line learns from, where the caller keeps none.
+  std::vector<int> own_codebook;
+  if (!frame_codebook && robust && !first && !d.line_adapted) frame_codebook = &own_codebook;
   if (robust) {
     for (std::string_view h : kHesitations)
       if (auto p = cmudict->find(std::string(h))) ensure_word(d, std::string(h), std::string(*p));
@@ -837,6 +844,7 @@ SpeechEngine::Impl::TranscriptResult SpeechEngine::Impl::transcript(Decoders& d,
       r.route = "state-alignment";
     } else {
       log::debug("state alignment failed on an utterance; using the phone grammar");
+      if (frame_codebook) frame_codebook->clear();  // no state alignment to learn from
       std::vector<bool> sb;
       int32 s2 = 0;
       int f2 = 0;
@@ -854,14 +862,21 @@ SpeechEngine::Impl::TranscriptResult SpeechEngine::Impl::transcript(Decoders& d,
   // it (without: a hesitation can be a retake).
   if (robust && !first) {
     const bool doubtful = !fits(r) || (r.referenced && r.gap > 0.5 * cfg.mismatch_per_frame);
-    // Past this gap it is another line's script (flite: 17.7-36.6/frame), not an edit of this one
-    // (one word changed: up to 16.3; "steady" dropped: 19): no second round.
-    constexpr double kOtherLineGap = 25.0;
     const bool hopeless = r.referenced && r.gap > kOtherLineGap;
     if (!hopeless && (doubtful || !r.piece.unscripted.empty())) {
       std::optional<TranscriptResult::Heard> heard;
       if (auto again = second_round(d, script, pcm, r, doubtful && recognise, frame_codebook, heard)) r = std::move(*again);
       r.heard = std::move(heard);
+    }
+  }
+  // The script does not fit, but not by another line's margin (also where only the plain grammar
+  // found a path): a voice the model scores badly throughout (speech-dev's creaky one) or a script
+  // that is not this line's. The passes once more with the model adapted to the line's own alignment.
+  if (!script.empty() && !fits(r) && r.referenced && r.gap <= kOtherLineGap && !d.line_adapted && frame_codebook &&
+      !frame_codebook->empty()) {
+    if (auto adapted = adapted_to_line(d, script, pcm, *frame_codebook)) {
+      adapted->heard = std::move(r.heard);
+      r = std::move(*adapted);
     }
   }
   return r;

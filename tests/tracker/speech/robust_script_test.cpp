@@ -674,6 +674,63 @@ TEST(RobustScript, AQuietWordTheScriptLacksIsListed) {
   EXPECT_GE(listed, 6u);
 }
 
+// A voice the model scores badly throughout, as speech-dev's creaky line is: flite's slt a quarter
+// faster, so its pitch and formants are a quarter higher (a child's or a cartoon's voice). Every
+// script fails the mismatch test as the model stands (9-23/frame below free phone decoding after
+// both rounds) and holds with the model adapted to its own line (adapted_to_line); another
+// sentence's script stays caught, adapted or not.
+TEST(RobustScript, AVoiceTheModelScoresBadlyHoldsAdaptedToItsLine) {
+  const char* const texts[] = {"The birch canoe slid on the smooth planks.", "Glue the sheet to the dark blue background.",
+                               "It's easy to tell the depth of a well.", "These days a chicken leg is a rare dish.",
+                               "The juice of lemons makes fine punch.", "Rice is often served in round bowls."};
+  constexpr double kFaster = 1.25;
+  std::vector<AudioClip> clips;
+  std::size_t held = 0, adapted = 0;
+  scoring::PhoneScore total;
+  for (const char* text : texts) {
+    // Its samples read as if taken a quarter faster, and resampled to the engine's rate.
+    const synth::SynthUtterance u = say(text);
+    auto clip = convert_audio(u.samples, static_cast<int>(kSpeechRate * kFaster), 1);
+    ASSERT_TRUE(clip) << clip.error().describe();
+    std::vector<TimedPhone> truth = u.phones;
+    for (auto& p : truth) {
+      p.start /= kFaster;
+      p.end /= kFaster;
+    }
+    AlignReport rep;
+    auto a = engine().align_transcript(*clip, text, &rep);
+    ASSERT_TRUE(a) << a.error().describe();
+    EXPECT_FALSE(rep.script_mismatch) << text << ": gap " << rep.score_gap_per_frame << ", found " << rep.words_found;
+    const scoring::PhoneScore sc = scoring::score_phones(truth, a->phones, 0.020);
+    if (!rep.script_mismatch) {
+      ++held;
+      add(total, sc);
+    }
+    if (rep.adapted_to_line) ++adapted;
+    std::printf("%s: %s%s, gap %.1f, %zu/%zu boundaries within 20 ms of flite's\n", text, rep.route.c_str(),
+                rep.adapted_to_line ? " (adapted to the line)" : "", rep.score_gap_per_frame, sc.boundaries_within,
+                sc.boundaries);
+    clips.push_back(std::move(*clip));
+  }
+  std::size_t caught = 0;
+  for (std::size_t i = 0; i < clips.size(); ++i) {
+    const char* other = texts[(i + 1) % clips.size()];
+    AlignReport rep;
+    auto a = engine().align_transcript(clips[i], other, &rep);
+    ASSERT_TRUE(a) << a.error().describe();
+    if (rep.script_mismatch) ++caught;
+    else ADD_FAILURE() << "'" << texts[i] << "' took the script '" << other << "' (gap " << rep.score_gap_per_frame
+                       << (rep.adapted_to_line ? ", adapted" : "") << ")";
+  }
+  const double share = total.boundaries ? double(total.boundaries_within) / double(total.boundaries) : 0.0;
+  std::printf("a voice a quarter higher: %zu of %zu held (%zu adapted to their line), %.1f%% of %zu boundaries within "
+              "20 ms of flite's; other sentences' scripts caught: %zu of %zu\n",
+              held, clips.size(), adapted, 100 * share, total.boundaries, caught, clips.size());
+  // Measured: 6 of 6 adapted; without adaptation all 6 fall back to recognition.
+  EXPECT_EQ(adapted, clips.size());
+  EXPECT_GE(share, 0.7);
+}
+
 TEST(RobustScript, AnotherLinesScriptStaysCaught) {
   std::size_t caught = 0, n = 0;
   for (std::size_t i = 0; i < std::size(kLines); ++i) {

@@ -111,9 +111,10 @@ TEST(SpeechDev, OwnScriptsHoldAndOtherLinesScriptsAreCaught) {
   }
   std::printf("speech-dev: %zu of %zu fell back; other lines' scripts caught on %zu of %zu\n", fallbacks, lines.size(),
               caught, trials);
-  // Measured 1 of 38 (mfa_creaky, 17/frame below free phone decoding); 2 before the plain grammar's
-  // retry with wider beams (mfa_extra_falsetto2: no path).
-  EXPECT_LE(fallbacks, 1u);
+  // The goal, none (measured 0 of 38): mfa_creaky (16.6/frame below free phone decoding) holds with
+  // the model adapted to its line; 2 fell back before the plain grammar's retry with wider beams
+  // (mfa_extra_falsetto2: no path).
+  EXPECT_EQ(fallbacks, 0u);
   // The goal, 95% (measured 38 of 38). Two are near-copies of their audio's phrase with words added
   // ("you know montreal forced aligner" over "montreal forced aligner"): before squeezed words were
   // checked at full resolution they were aligned whole, 36 of 38.
@@ -152,14 +153,15 @@ TEST(SpeechDev, EditedScriptsHoldAndReportTheirEdits) {
               100 * t.boundary_share(), t.boundaries);
   ASSERT_GE(t.trials, 60u);
   // The goals are no fallback, every edit reported and 85% of the boundaries within 20 ms.
-  // Measured: 6 of 81 fall back, 35 of the 54 words put in are reported (24 of 27 added, 11 of 27
-  // changed) and 23 of the 54 spoken words taken out are listed (12 of 27 dropped, 11 of 27
+  // Measured: 6 of 84 fall back, 35 of the 56 words put in are reported (24 of 28 added, 11 of 28
+  // changed) and 24 of the 56 spoken words taken out are listed (13 of 28 dropped, 11 of 28
   // changed; 21 before quiet silences were checked: most of the rest are put on a silence over
   // quiet speech that recognition cannot name, or on their neighbours), 13 other words are
-  // reported not in the audio, 91.1% of 1542 boundaries. The bounds hold those figures.
+  // reported not in the audio, 90.8% of 1554 boundaries. The bounds hold those figures. (28
+  // scripts since mfa_creaky's own holds, adapted to its line; 27 before.)
   EXPECT_LE(t.fell_back, 6u);
   EXPECT_GE(t.added_reported, 35u);
-  EXPECT_GE(t.dropped_listed, 23u);
+  EXPECT_GE(t.dropped_listed, 24u);
   EXPECT_LE(t.wrongly_missing, 13u);
   EXPECT_GE(t.boundary_share(), 0.85);
 }

@@ -86,6 +86,9 @@ struct AlignReport {
   double score_gap_per_frame = 0;  // alignment vs free phone decoding, per frame (>= 0 is worse); 0 unless scored
   double unaligned_speech = 0;     // share of loud frames the script's phones leave as silence
   double words_found = 1;          // share of the script's words found in the audio
+  // The script fitted only with the acoustic model adapted to the line's own voice (a voice the
+  // model scores badly throughout, such as a creaky one; docs/speech.md).
+  bool adapted_to_line = false;
   std::vector<std::string> lts_words;  // words pronounced by letter-to-sound rules
   std::vector<std::string> warnings;   // everything also logged as a warning
 };
