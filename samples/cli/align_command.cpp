@@ -1,6 +1,7 @@
 // persona align: timed words and phones from speech, as JSON.
 #include <chrono>
 #include <fstream>
+#include <optional>
 
 #include <nlohmann/json.hpp>
 
@@ -15,19 +16,19 @@ namespace persona::cli {
 namespace {
 
 struct AlignOptions {
-  std::string audio, text, text_file, mode, out, model_dir, speaker;
-  unsigned threads = 0;
-  // --text was given: `--text ""` (a dialogue table's empty line) is a script with no words, an
+  std::string audio, text_file, mode, out, model_dir, speaker;
+  // Given even empty: `--text ""` (a dialogue table's empty line) is a script with no words, an
   // error, not a request for recognition.
-  bool text_given = false;
+  std::optional<std::string> text;
+  unsigned threads = 0;
 };
 
 int run_align(const AlignOptions& o) {
-  if (o.text_given && !o.text_file.empty()) {
+  if (o.text && !o.text_file.empty()) {
     log::error("give either --text or --text-file, not both");
     return kUsage;
   }
-  auto script = read_script(o.text, o.text_given, o.text_file);
+  auto script = read_script(o.text, o.text_file);
   if (!script) {
     log::error("{}", script.error().describe());
     return exit_code_for(script.error());
@@ -116,7 +117,7 @@ PERSONA_COMMAND(
     [](CLI::App& sub) -> std::function<int()> {
       auto o = std::make_shared<AlignOptions>();
       sub.add_option("--audio", o->audio, "speech audio: WAV, FLAC, Ogg (any rate, channels)")->required();
-      auto* text = sub.add_option("--text", o->text, "the script spoken in the audio");
+      sub.add_option("--text", o->text, "the script spoken in the audio");
       sub.add_option("--text-file", o->text_file, "a file holding the script (UTF-8)");
       sub.add_option("--mode", o->mode, "recognize, transcript or phones (default: transcript with a script, else recognize)")
           ->check(CLI::IsMember({"recognize", "transcript", "phones"}));
@@ -124,10 +125,7 @@ PERSONA_COMMAND(
       sub.add_option("--threads", o->threads, "decoding threads (0: one per core)")->capture_default_str();
       sub.add_option("--model-dir", o->model_dir, "PocketSphinx en-us model folder (default: the packaged one)");
       sub.add_option("--speaker", o->speaker, "speaker profile from `persona speaker` (adapts recognition)");
-      return [o, text] {
-        o->text_given = text->count() > 0;
-        return run_align(*o);
-      };
+      return [o] { return run_align(*o); };
     });
 
 }  // namespace persona::cli

@@ -23,12 +23,11 @@ namespace {
 
 struct AnimateOptions {
   std::string audio;
-  std::string text;
+  std::optional<std::string> text;  // given even empty
   std::string text_file;
   std::string mode;
   std::string alignment;
   std::string speaker;
-  bool text_given = false;  // --text was given, even empty
   std::string out;
   std::string format;  // empty: by --out's extension
   std::string avatar;  // for --format gltf; empty: the reference head
@@ -57,7 +56,7 @@ int run_animate(const AnimateOptions& o) {
     if (!loaded) return fail_with(loaded.error());
     clip = std::move(*loaded);
   }
-  auto alignment = clip ? align_speech(SpeechRequest{o.audio, o.text, o.text_file, o.mode, o.speaker, o.text_given}, *clip, "animate")
+  auto alignment = clip ? align_speech(SpeechRequest{o.audio, o.text, o.text_file, o.mode, o.speaker}, *clip, "animate")
                         : animation::read_alignment_json(o.alignment);
   if (!alignment) return fail_with(alignment.error());
   animation::AnimationConfig cfg;
@@ -111,10 +110,7 @@ PERSONA_COMMAND(
                    "every phone of a kind opens the same, however loud or high it is said (default: the voice's "
                    "loudness and pitch scale each syllable's jaw and lips)")
           ->needs(audio);
-      return [o, text] {
-        o->text_given = text->count() > 0;
-        return run_animate(*o);
-      };
+      return [o] { return run_animate(*o); };
     });
 
 }  // namespace persona::cli

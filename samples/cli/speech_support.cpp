@@ -9,8 +9,8 @@
 
 namespace persona::cli {
 
-Result<std::optional<std::string>> read_script(const std::string& text, bool text_given, const std::string& text_file) {
-  if (text_file.empty()) return text_given || !text.empty() ? std::optional<std::string>(text) : std::nullopt;
+Result<std::optional<std::string>> read_script(const std::optional<std::string>& text, const std::string& text_file) {
+  if (text_file.empty()) return text;
   std::ifstream in(text_file, std::ios::binary);
   if (!in) return Error{ErrorCode::not_found, "cannot open the script file", text_file};
   std::ostringstream ss;
@@ -19,7 +19,7 @@ Result<std::optional<std::string>> read_script(const std::string& text, bool tex
 }
 
 Result<Alignment> align_speech(const SpeechRequest& o, const AudioClip& clip, const std::string& command) {
-  auto script = read_script(o.text, o.text_given, o.text_file);
+  auto script = read_script(o.text, o.text_file);
   if (!script) return script.error();
   std::string mode = o.mode.empty() ? (*script ? "transcript" : "recognize") : o.mode;
   if (mode == "transcript" && !*script)

@@ -11,17 +11,16 @@ namespace persona::cli {
 
 struct SpeechRequest {
   std::string audio;      // speech audio (WAV, FLAC, Ogg, ...)
-  std::string text;       // the script, or empty
+  std::optional<std::string> text;  // the script given with --text (even empty), or none
   std::string text_file;  // ... read from a file
   std::string mode;       // transcript (default with a script), recognize (default without), phones
   std::string speaker;    // speaker profile, or empty
-  bool text_given = false;  // --text was given, even empty
 };
 
-// The script given with --text (`text_given`) or --text-file; nullopt where neither was. An empty
-// one (a dialogue table's empty line) is a script all the same, which alignment refuses, not a
-// request for recognition.
-Result<std::optional<std::string>> read_script(const std::string& text, bool text_given, const std::string& text_file);
+// The script given with --text or --text-file; nullopt where neither was. An empty one (a dialogue
+// table's empty line) is a script all the same, which alignment refuses, not a request for
+// recognition.
+Result<std::optional<std::string>> read_script(const std::optional<std::string>& text, const std::string& text_file);
 
 // Aligns the script to loaded audio (falling back to recognition when they do not match, with a warning
 // from `command`), or recognises. request.audio is not read: the clip may be a video's own audio track.

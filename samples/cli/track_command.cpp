@@ -97,7 +97,7 @@ Result<std::optional<AudioClip>> load_speech(const TrackOptions& o, bool from_fo
   if (own.error().code == ErrorCode::not_found) {
     if (needed) return Error{ErrorCode::invalid_argument, "--mode " + o.mode + " needs speech: the video has no audio track; give --audio", o.video};
     log::info("track: {} has no audio track: video mode{}", o.video,
-              o.speech.text_given || !o.speech.text_file.empty() ? " (the script is not used)" : "");
+              o.speech.text || !o.speech.text_file.empty() ? " (the script is not used)" : "");
     return std::optional<AudioClip>();
   }
   if (o.mode == "video") {
@@ -306,10 +306,7 @@ PERSONA_COMMAND(
           ->check(CLI::NonNegativeNumber)
           ->excludes(camera);
       sub.add_option("--face-model", o->face_model, "face model (face_model.bin)")->capture_default_str();
-      return [o, text] {
-        o->speech.text_given = text->count() > 0;
-        return run_track(*o);
-      };
+      return [o] { return run_track(*o); };
     });
 
 }  // namespace

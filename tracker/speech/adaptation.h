@@ -38,6 +38,7 @@ class MllrEstimator {
   // One frame: its feature vector (all streams, concatenated) and the codebook of its aligned state.
   void add_frame(const float* feature, int codebook);
   double frames() const { return frames_; }
+  int dims() const { return g_.dims; }  // of a frame's feature vector
   // Adds another estimator's statistics (of the same model): one estimator per thread, summed.
   MllrEstimator& operator+=(const MllrEstimator& other);
   // The transform in PocketSphinx's MLLR text format (ps_mllr_read). `prior_frames` frames of

@@ -304,6 +304,8 @@ struct SpeechEngine::Impl {
   std::optional<TranscriptResult> adapted_to_line(Decoders& d, const std::vector<ScriptWord>& script,
                                                   const std::vector<int16_t>& pcm, std::vector<int>& frame_codebook);
   const speech::GaussianCodebooks* ptm_codebooks();
+  void add_aligned_frames(Decoders& d, const std::vector<int16_t>& pcm, const std::vector<int>& frame_codebook,
+                          speech::MllrEstimator& est);
   static std::vector<float> features(ps_decoder_t* ps, const std::vector<int16_t>& pcm, std::size_t dims, int& n_frames);
   bool set_transform(ps_decoder_t* ps, const std::string& text);
   const speech::GaussianCodebooks* codebooks();

@@ -116,14 +116,9 @@ std::optional<SpeechEngine::Impl::TranscriptResult> SpeechEngine::Impl::adapted_
     Decoders& d, const std::vector<ScriptWord>& script, const std::vector<int16_t>& pcm,
     std::vector<int>& frame_codebook) {
   const speech::GaussianCodebooks* g = ptm_codebooks();
-  if (!g || d.line_adapted || script.empty()) return std::nullopt;
-  const auto dims = static_cast<std::size_t>(g->dims);
-  int n_frames = 0;
-  const std::vector<float> feat = features(d.aligner.get(), pcm, dims, n_frames);
+  if (!g || script.empty()) return std::nullopt;
   speech::MllrEstimator est(*g);
-  const std::size_t n = std::min(frame_codebook.size(), static_cast<std::size_t>(std::max(0, n_frames)));
-  for (std::size_t f = 0; f < n; ++f)
-    if (frame_codebook[f] >= 0) est.add_frame(&feat[f * dims], frame_codebook[f]);
+  add_aligned_frames(d, pcm, frame_codebook, est);
   if (est.frames() == 0) return std::nullopt;
   const std::string transform = est.solve(kLinePriorFrames, true);
   ps_decoder_t* const adapted[] = {d.aligner.get(), d.grammar.get()};
@@ -146,6 +141,18 @@ std::optional<SpeechEngine::Impl::TranscriptResult> SpeechEngine::Impl::adapted_
   r.adapted = true;
   frame_codebook = std::move(codebook);
   return r;
+}
+
+// The features of a line's aligned frames, each to the codebook of its base phone (`frame_codebook`
+// from align_states; -1 in silence).
+void SpeechEngine::Impl::add_aligned_frames(Decoders& d, const std::vector<int16_t>& pcm,
+                                            const std::vector<int>& frame_codebook, speech::MllrEstimator& est) {
+  const auto dims = static_cast<std::size_t>(est.dims());
+  int n_frames = 0;
+  const std::vector<float> feat = features(d.aligner.get(), pcm, dims, n_frames);
+  const std::size_t n = std::min(frame_codebook.size(), static_cast<std::size_t>(std::max(0, n_frames)));
+  for (std::size_t f = 0; f < n; ++f)
+    if (frame_codebook[f] >= 0) est.add_frame(&feat[f * dims], frame_codebook[f]);
 }
 
 const speech::GaussianCodebooks* SpeechEngine::Impl::ptm_codebooks() {
@@ -186,12 +193,7 @@ SpeakerProfile SpeechEngine::Impl::learn_speaker(const std::vector<AudioClip>& c
     std::vector<int> frame_cb;
     const TranscriptResult tr = transcript(d, sw, pcm, true, &frame_cb);
     if (!fits(tr) || frame_cb.empty()) return skip("the script does not fit its audio");
-    int n_frames = 0;
-    const auto dims = static_cast<std::size_t>(g->dims);
-    const std::vector<float> feat = features(d.aligner.get(), pcm, dims, n_frames);
-    const std::size_t n = std::min(frame_cb.size(), static_cast<std::size_t>(std::max(0, n_frames)));
-    for (std::size_t f = 0; f < n; ++f)
-      if (frame_cb[f] >= 0) est[slot].add_frame(&feat[f * dims], frame_cb[f]);
+    add_aligned_frames(d, pcm, frame_cb, est[slot]);
     ++used[slot];
   });
   SpeakerProfile profile;

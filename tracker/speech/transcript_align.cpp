@@ -746,7 +746,7 @@ SpeechEngine::Impl::TranscriptResult SpeechEngine::Impl::transcript(Decoders& d,
   const std::vector<ScriptWord> script = robust && !first ? words : std::vector<ScriptWord>{};  // as given
   // The frames' codebooks, which adapted_to_line learns from, where the caller keeps none.
   std::vector<int> own_codebook;
-  if (!frame_codebook && robust && !first && !d.line_adapted) frame_codebook = &own_codebook;
+  if (!frame_codebook && robust && !first) frame_codebook = &own_codebook;
   if (robust) {
     for (std::string_view h : kHesitations)
       if (auto p = cmudict->find(std::string(h))) ensure_word(d, std::string(h), std::string(*p));
